@@ -1,0 +1,23 @@
+"""forceloco: proprioceptive external-force estimation for quadruped locomotion (Unitree Go1)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from forceloco.config import apply_overrides
+from forceloco.env import EnvConfig, Go1Env, Mode, config_for_mode
+
+__version__ = "0.1.0"
+
+
+def make_env(num_envs: int, seed: int = 0, mode: Mode = "train", **overrides: Any) -> Go1Env:
+    """A Go1Env with the shipped `mode` defaults ("train" or "eval") and config overrides.
+
+    Overrides name EnvConfig fields; nested configs take dicts, e.g.
+    ``make_env(8, disturbances={"pushes": False})``. Unknown names raise ConfigError.
+    """
+    config = apply_overrides(config_for_mode(mode), overrides)
+    return Go1Env(num_envs, seed=seed, config=config)
+
+
+__all__ = ["EnvConfig", "Go1Env", "make_env", "__version__"]

@@ -1,0 +1,343 @@
+"""The batched Go1 force-estimation environment: N robots, one `step` for all of them.
+
+Physics lives behind `PhysicsBackend`; this module only wires the terms (observations,
+rewards, disturbances, commands, terminations) together with array code, no loop over envs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from forceloco.env.commands import CommandCurriculum, sample_commands
+from forceloco.env.config import EnvConfig
+from forceloco.env.disturbances import Schedule, sample_force, sample_friction, sample_push
+from forceloco.env.observations import History, add_noise, noise_half_widths, policy_obs
+from forceloco.env.rewards import RewardFunction
+from forceloco.env.snapshot import Snapshot
+from forceloco.env.spatial import (
+    projected_gravity,
+    quat_to_rotmat,
+    rotate_xy,
+    to_base,
+    to_world,
+    yaw,
+    yaw_quat,
+)
+from forceloco.env.terminations import fallen, overturned, timed_out
+from forceloco.robot import go1
+from forceloco.robot.model import nominal_foot_xy
+from forceloco.sim.backend import PhysicsBackend
+from forceloco.sim.mujoco_batch import MujocoBatchBackend
+
+Obs = dict[str, np.ndarray]
+
+
+class Go1Env:
+    """N Go1 robots under sustained base forces. Observations (float32):
+
+    - ``policy`` (N, 45): o_t, noisy in training;  ``history`` (N, 450): h_t, newest first;
+    - ``critic`` (N, 51): noise-free s_t = [o_t; v_t; ξ_t];
+    - ``targets`` (N, 6): y = [v_t (m/s); ξ_t (N)], base frame, true values (also the Oracle's).
+    """
+
+    def __init__(
+        self,
+        num_envs: int,
+        seed: int = 0,
+        config: EnvConfig | None = None,
+        backend: PhysicsBackend | None = None,
+    ):
+        if num_envs < 1:
+            raise ValueError(f"num_envs must be at least 1, got {num_envs}")
+        self.cfg = config if config is not None else EnvConfig()
+        self.num_envs = n = num_envs
+        self.rng = np.random.default_rng(seed)
+        self.backend = backend if backend is not None else MujocoBatchBackend(n, self.cfg.nthread)
+        self.dt = go1.CONTROL_DT
+        self.max_steps = round(self.cfg.episode_s / self.dt)
+        cmd, dist = self.cfg.commands, self.cfg.disturbances
+        self.rewards = RewardFunction(
+            self.cfg.rewards,
+            self.cfg.reward_params,
+            self.dt,
+            nominal_foot_xy(self.backend.model),
+            cmd.zero_threshold,
+        )
+        self.curriculum = CommandCurriculum(cmd, self.max_steps)
+        self._noise = noise_half_widths(self.cfg.noise)
+        self._all = np.arange(n)
+        stagger = self.cfg.stagger_start
+        self._command_timer = Schedule(n, cmd.resample_s / self.dt, self.rng, stagger)
+        force_period = dist.force_resample_s / self.dt if dist.forces else np.inf
+        self._force_timer = Schedule(n, force_period, self.rng, stagger)
+        push_period = dist.push_interval_s / self.dt if dist.pushes else np.inf
+        self._push_timer = Schedule(n, push_period, self.rng, stagger)
+
+        self.actions = np.zeros((n, go1.NUM_JOINTS))
+        self.last_actions = np.zeros((n, go1.NUM_JOINTS))
+        self.last_joint_vel = np.zeros((n, go1.NUM_JOINTS))
+        self.command = np.zeros((n, 3))
+        self.force_base = np.zeros((n, 3))
+        self.force_pinned = np.zeros(n, dtype=bool)
+        self.command_pinned = np.zeros(n, dtype=bool)
+        self.friction_pinned = np.zeros(n, dtype=bool)
+        self.episode_step = np.zeros(n, dtype=np.int64)
+        self.air_time = np.zeros((n, len(go1.LEGS)))
+        self.last_contact = np.zeros((n, len(go1.LEGS)), dtype=bool)
+        self.episode_sums = {name: np.zeros(n) for name in self.rewards.weights}
+        self.tracking_sum = np.zeros(n)
+        self.history = History(n)
+        self.diverged_total = 0
+        self._obs: Obs | None = None
+
+    # ------------------------------------------------------------------ public API
+    def reset(self) -> Obs:
+        """Reset every env; return the first observations."""
+        self._reset_envs(self._all)
+        if self.cfg.stagger_start:
+            self.episode_step[:] = self.rng.integers(0, self.max_steps, size=self.num_envs)
+        self._obs = self._observe(np.ones(self.num_envs, dtype=bool))
+        return self._obs
+
+    def step(self, actions: np.ndarray) -> tuple[Obs, np.ndarray, np.ndarray, dict]:
+        """Apply actions (N, 12); return (obs, reward (N,), done (N,), info).
+
+        ``info`` holds ``time_outs`` (N,) bool, ``terminated`` (N,) bool, ``diverged`` (count
+        this step), ``episode`` (per-term sums and lengths of the episodes that just ended)
+        and ``curriculum`` (planar command range scale). Done envs are already reset.
+        """
+        if self._obs is None:
+            raise RuntimeError("call reset() before step()")
+        actions = self._check_actions(actions)
+        self.last_actions[:] = self.actions
+        self.actions[:] = actions
+        rot = quat_to_rotmat(self.backend.qpos[:, 3:7])
+        q_target = go1.Q_NOMINAL + go1.ACTION_SCALE * actions
+        diverged = self.backend.step(q_target, to_world(rot, self.force_base))
+        self.episode_step += 1
+
+        snap = self._snapshot()
+        reward, terms = self.rewards(snap)
+        for name, value in terms.items():
+            self.episode_sums[name] += value
+        self.tracking_sum += np.exp(
+            -self.cfg.reward_params.tracking_sharpness
+            * np.sum((snap.command[:, :2] - snap.base_lin_vel[:, :2]) ** 2, axis=1)
+        )
+        base_force = self.backend.body_contact_force(self.backend.index.termination_bodies)
+        terminated = (
+            fallen(base_force, self.cfg.fall_contact_force)
+            | overturned(snap.gravity, self.cfg.tilt_limit)
+            | diverged
+        )
+        time_outs = timed_out(self.episode_step, self.max_steps) & ~terminated
+        done = terminated | time_outs
+        reward = np.where(diverged, 0.0, np.nan_to_num(reward))
+        self.last_joint_vel[:] = snap.joint_vel
+
+        self._run_schedules(~done)
+        ids = np.flatnonzero(done)
+        info = {
+            "time_outs": time_outs,
+            "terminated": terminated,
+            "diverged": int(diverged.sum()),
+            "episode": self._finish_episodes(ids),
+        }
+        self.diverged_total += info["diverged"]
+        self._reset_envs(ids)
+        self.curriculum.tick()
+        info["curriculum"] = self.curriculum.scale
+        self._obs = self._observe(done)
+        return self._obs, reward.astype(np.float32), done, info
+
+    def set_force(self, force_base: np.ndarray, ids: np.ndarray | None = None) -> None:
+        """Pin the external force (base frame, N), (3,) or (len(ids), 3); stops resampling."""
+        ids = self._ids(ids)
+        self.force_base[ids] = force_base
+        self.force_pinned[ids] = True
+
+    def release_force(self, ids: np.ndarray | None = None) -> None:
+        """Let the pinned envs' forces follow the random schedule again."""
+        self.force_pinned[self._ids(ids)] = False
+
+    def set_command(self, command: np.ndarray, ids: np.ndarray | None = None) -> None:
+        """Pin the velocity command (v_x, v_y m/s, ω_z rad/s), (3,) or (len(ids), 3)."""
+        ids = self._ids(ids)
+        self.command[ids] = command
+        self.command_pinned[ids] = True
+
+    def release_command(self, ids: np.ndarray | None = None) -> None:
+        self.command_pinned[self._ids(ids)] = False
+
+    def set_friction(self, mu: float | np.ndarray, ids: np.ndarray | None = None) -> None:
+        """Pin the friction coefficient of feet and floor per env; kept across resets."""
+        ids = self._ids(ids)
+        self.backend.set_friction(ids, np.broadcast_to(np.asarray(mu, dtype=float), ids.shape))
+        self.friction_pinned[ids] = True
+
+    def set_push_interval(self, seconds: float | np.ndarray, ids: np.ndarray | None = None) -> None:
+        """Push period per env, s (np.inf disables pushes); restarts the countdown."""
+        ids = self._ids(ids)
+        self._push_timer.set_period(ids, np.asarray(seconds, dtype=float) / self.dt)
+
+    def applied_force(self) -> np.ndarray:
+        """The external force now applied, (N, 3), N, base frame (the label ξ_t)."""
+        return self.force_base.copy()
+
+    def foot_contact_forces(self) -> np.ndarray:
+        """Floor contact force on each foot, (N, 4, 3), N, world frame."""
+        return self.backend.foot_contact_force().copy()
+
+    @property
+    def observation(self) -> Obs:
+        if self._obs is None:
+            raise RuntimeError("call reset() first")
+        return self._obs
+
+    # ------------------------------------------------------------------ internals
+    def _ids(self, ids: np.ndarray | None) -> np.ndarray:
+        if ids is None:
+            return self._all
+        ids = np.unique(np.asarray(ids, dtype=np.int64))
+        if ids.size and (ids[0] < 0 or ids[-1] >= self.num_envs):
+            raise ValueError(f"env ids must lie in [0, {self.num_envs}), got {ids[0]}…{ids[-1]}")
+        return ids
+
+    def _check_actions(self, actions: np.ndarray) -> np.ndarray:
+        actions = np.asarray(actions)
+        expected = (self.num_envs, go1.NUM_JOINTS)
+        if actions.shape != expected:
+            raise ValueError(f"actions must have shape {expected} (envs, joints), got {actions.shape}")
+        if not np.issubdtype(actions.dtype, np.floating):
+            raise ValueError(f"actions must be a float array, got dtype {actions.dtype}")
+        bad = ~np.isfinite(actions).all(axis=1)
+        if bad.any():
+            raise ValueError(
+                f"actions contain NaN or inf in {bad.sum()} envs (first: env {np.flatnonzero(bad)[0]});"
+                " check the policy's outputs"
+            )
+        return actions.astype(np.float64, copy=False)
+
+    def _base_kinematics(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(rotation (N,3,3), base lin vel, base ang vel, projected gravity), base frame."""
+        qpos, qvel = self.backend.qpos, self.backend.qvel
+        rot = quat_to_rotmat(qpos[:, 3:7])
+        return rot, to_base(rot, qvel[:, :3]), qvel[:, 3:6].copy(), projected_gravity(rot)
+
+    def _snapshot(self) -> Snapshot:
+        b = self.backend
+        rot, lin_vel, ang_vel, gravity = self._base_kinematics()
+        joint_vel = b.joint_vel()
+        foot_rel = b.foot_pos()[:, :, :2] - b.qpos[:, None, :2]
+        foot_force = b.foot_contact_force()
+        contact = foot_force[:, :, 2] > self.cfg.reward_params.contact_threshold
+        # legged_gym's air-time bookkeeping: filtered contact, then count and clear
+        contact_filt = contact | self.last_contact
+        first_contact = (self.air_time > 0.0) & contact_filt
+        self.air_time += self.dt
+        touchdown_air_time = self.air_time.copy()
+        self.air_time *= ~contact_filt
+        self.last_contact = contact
+        return Snapshot(
+            base_height=b.qpos[:, 2].copy(),
+            base_lin_vel=lin_vel,
+            base_ang_vel=ang_vel,
+            gravity=gravity,
+            joint_pos=b.joint_pos(),
+            joint_vel=joint_vel,
+            joint_acc=(joint_vel - self.last_joint_vel) / self.dt,
+            torques=b.joint_torque(),
+            actions=self.actions,
+            last_actions=self.last_actions,
+            command=self.command,
+            foot_xy=rotate_xy(foot_rel, yaw(rot)),
+            foot_vel=b.foot_vel(),
+            contact=contact,
+            first_contact=first_contact,
+            touchdown_air_time=touchdown_air_time,
+            collision_force=np.linalg.norm(b.body_contact_force(b.index.collision_bodies), axis=2),
+        )
+
+    def _run_schedules(self, alive: np.ndarray) -> None:
+        """Resample commands and forces and apply pushes whose time has come."""
+        cmd_ids = self._command_timer.due()
+        cmd_ids = cmd_ids[alive[cmd_ids] & ~self.command_pinned[cmd_ids]]
+        if cmd_ids.size:
+            self.command[cmd_ids] = sample_commands(
+                self.rng, cmd_ids.size, self.cfg.commands, self.curriculum.scale
+            )
+        force_ids = self._force_timer.due()
+        force_ids = force_ids[alive[force_ids] & ~self.force_pinned[force_ids]]
+        if force_ids.size:
+            self.force_base[force_ids] = sample_force(
+                self.rng, force_ids.size, self.cfg.disturbances.force_max
+            )
+        push_ids = self._push_timer.due()
+        push_ids = push_ids[alive[push_ids]]
+        if push_ids.size:
+            self.backend.add_base_velocity(
+                push_ids, sample_push(self.rng, push_ids.size, self.cfg.disturbances.push_max)
+            )
+
+    def _finish_episodes(self, ids: np.ndarray) -> dict:
+        """Per-term sums (Δt·w_j·Σ r_j) and lengths (steps) of the episodes ending now."""
+        self.curriculum.record(self.tracking_sum[ids])
+        return {
+            "ids": ids,
+            "length": self.episode_step[ids].copy(),
+            "sums": {name: s[ids].copy() for name, s in self.episode_sums.items()},
+        }
+
+    def _reset_envs(self, ids: np.ndarray) -> None:
+        if ids.size == 0:
+            return
+        n, cfg = ids.size, self.cfg
+        qpos = np.tile(self.backend.model.key_qpos[0], (n, 1))
+        qpos[:, 2] = cfg.reset_height
+        qpos[:, 3:7] = yaw_quat(self.rng.uniform(-np.pi, np.pi, size=n))
+        noise = cfg.reset_joint_noise
+        qpos[:, self.backend.index.qpos_adr] = go1.Q_NOMINAL + self.rng.uniform(
+            -noise, noise, size=(n, go1.NUM_JOINTS)
+        )
+        self.backend.reset(ids, qpos, np.zeros((n, self.backend.qvel.shape[1])))
+
+        free = ids[~self.friction_pinned[ids]]
+        if free.size:
+            mu = sample_friction(self.rng, free.size, cfg.disturbances.friction_range)
+            self.backend.set_friction(free, mu)
+        free = ids[~self.force_pinned[ids]]
+        self.force_base[free] = (
+            sample_force(self.rng, free.size, cfg.disturbances.force_max)
+            if cfg.disturbances.forces
+            else 0.0
+        )
+        free = ids[~self.command_pinned[ids]]
+        self.command[free] = sample_commands(self.rng, free.size, cfg.commands, self.curriculum.scale)
+        self._command_timer.restart(ids)
+        self._force_timer.restart(ids)
+
+        self.actions[ids] = 0.0
+        self.last_actions[ids] = 0.0
+        self.last_joint_vel[ids] = 0.0
+        self.air_time[ids] = 0.0
+        self.last_contact[ids] = False
+        self.episode_step[ids] = 0
+        self.tracking_sum[ids] = 0.0
+        for s in self.episode_sums.values():
+            s[ids] = 0.0
+
+    def _observe(self, reset: np.ndarray) -> Obs:
+        _, lin_vel, ang_vel, gravity = self._base_kinematics()
+        true_obs = policy_obs(
+            ang_vel,
+            gravity,
+            self.backend.joint_pos(),
+            self.backend.joint_vel(),
+            self.actions,
+            self.command,
+        )
+        obs = add_noise(true_obs, self._noise, self.rng).astype(np.float32)
+        targets = np.concatenate([lin_vel, self.force_base], axis=1).astype(np.float32)
+        critic = np.concatenate([true_obs.astype(np.float32), targets], axis=1)
+        history = self.history.push(obs, reset).copy()
+        return {"policy": obs, "history": history, "critic": critic, "targets": targets}

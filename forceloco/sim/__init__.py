@@ -1,0 +1,1 @@
+"""Physics backends behind one interface (`backend.PhysicsBackend`)."""

@@ -1,0 +1,68 @@
+"""The interface every physics backend offers the environment (CPU `mujoco.batch` today).
+
+The env never touches MuJoCo directly: it reads state arrays and contact forces from a backend
+and writes joint targets and base forces to it, so a GPU backend (MuJoCo Warp, MJX) can be
+added behind the same methods.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import mujoco
+import numpy as np
+
+from forceloco.robot.model import ModelIndex
+
+
+class PhysicsBackend(Protocol):
+    """N Go1 simulations stepped together. All arrays are (N, ...), world frame unless noted."""
+
+    num_envs: int
+    model: mujoco.MjModel  # the compiled model (shared by all simulations)
+    index: ModelIndex  # ids of the named parts, canonical order
+
+    def reset(self, ids: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Set the full state of simulations `ids` (sorted, unique) and recompute kinematics."""
+
+    def step(self, q_target: np.ndarray, base_force_world: np.ndarray) -> np.ndarray:
+        """Advance one control step with joint targets (N, 12) rad and base forces (N, 3) N.
+
+        Returns a (N,) bool mask of simulations that diverged in this step (MuJoCo error or
+        warning, non-finite or huge state); their state is undefined until reset.
+        """
+
+    def set_friction(self, ids: np.ndarray, mu: np.ndarray) -> None:
+        """Sliding friction coefficient (len(ids),) on the feet and the floor of each sim."""
+
+    def add_base_velocity(self, ids: np.ndarray, dv_world: np.ndarray) -> None:
+        """Add a world-frame linear velocity change (len(ids), 3) m/s to the base."""
+
+    @property
+    def qpos(self) -> np.ndarray:
+        """Generalized positions (N, nq): base position (m), base quaternion wxyz, joints."""
+
+    @property
+    def qvel(self) -> np.ndarray:
+        """Generalized velocities (N, nv): base linear (world), base angular (base frame), joints."""
+
+    def joint_pos(self) -> np.ndarray:
+        """Joint angles (N, 12), rad, canonical order."""
+
+    def joint_vel(self) -> np.ndarray:
+        """Joint velocities (N, 12), rad/s, canonical order."""
+
+    def joint_torque(self) -> np.ndarray:
+        """Applied joint torques (N, 12), N·m, canonical order (after saturation)."""
+
+    def foot_pos(self) -> np.ndarray:
+        """Foot positions (N, 4, 3), m, world frame, legs FR, FL, RR, RL."""
+
+    def foot_vel(self) -> np.ndarray:
+        """Foot velocities (N, 4, 3), m/s, world frame."""
+
+    def foot_contact_force(self) -> np.ndarray:
+        """Contact force on each foot (N, 4, 3), N, world frame."""
+
+    def body_contact_force(self, bodies: np.ndarray) -> np.ndarray:
+        """Contact force (N, len(bodies), 3), N, world frame, on the given body ids."""

@@ -1,0 +1,105 @@
+"""CPU backend: N simulations in one `mujoco.batch.Batch` (threaded C, persistent MjData)."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from mujoco.batch import Batch, SimulationError
+
+from forceloco.robot import go1
+from forceloco.robot.model import ModelIndex, model_index, physics_model
+
+#: a state beyond these bounds counts as diverged (m, m/s or rad/s)
+MAX_ABS_QPOS = 1e3
+MAX_ABS_QVEL = 1e3
+
+
+class MujocoBatchBackend:
+    """Go1 simulations stepped by `Batch.step(nstep=4, stage=mjSTAGE_VEL)`."""
+
+    def __init__(self, num_envs: int, nthread: int = 0, model: mujoco.MjModel | None = None):
+        self.model = model if model is not None else physics_model()
+        self.index: ModelIndex = model_index(self.model)
+        self.num_envs = num_envs
+        self.batch = Batch(self.model, num_envs, nthread, persistent=True)
+        b = self.batch
+        self._qpos = b.bind("qpos")
+        self._qvel = b.bind("qvel")
+        self._ctrl = b.bind("ctrl")
+        self._xfrc = b.bind("xfrc_applied")
+        self._sensordata = b.bind("sensordata")
+        self._cfrc_ext = b.bind("cfrc_ext")
+        self._actuator_force = b.bind("actuator_force")
+        self._friction = b.expand("geom_friction")
+        self._friction_geoms = np.append(self.index.foot_geoms, self.index.floor_geom)
+        self._warnings = np.zeros(num_envs, dtype=np.int64)
+        self._all = np.arange(num_envs)
+        b.reset(keyframe=0)
+
+    @property
+    def qpos(self) -> np.ndarray:
+        return self._qpos
+
+    @property
+    def qvel(self) -> np.ndarray:
+        return self._qvel
+
+    def reset(self, ids: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        if len(ids) == 0:
+            return
+        self.batch.reset(ids, keyframe=0, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        self._qpos[ids] = qpos
+        self._qvel[ids] = qvel
+        self._ctrl[ids] = go1.Q_NOMINAL
+        self._xfrc[ids] = 0.0
+        self.batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_VEL)
+        self._warnings[ids] = self.batch.warning[ids, :, 0].sum(axis=1)
+
+    def step(self, q_target: np.ndarray, base_force_world: np.ndarray) -> np.ndarray:
+        self._ctrl[:] = q_target
+        self._xfrc[:, self.index.base_body, :3] = base_force_world
+        failed = np.zeros(self.num_envs, dtype=bool)
+        try:
+            self.batch.step(nstep=go1.SUBSTEPS, stage=mujoco.mjtStage.mjSTAGE_VEL)
+        except SimulationError as err:
+            failed[err.ids] = True
+        warnings = self.batch.warning[:, :, 0].sum(axis=1)
+        failed |= warnings != self._warnings
+        self._warnings = warnings
+        failed |= ~(np.abs(self._qpos) < MAX_ABS_QPOS).all(axis=1)
+        failed |= ~(np.abs(self._qvel) < MAX_ABS_QVEL).all(axis=1)
+        return failed
+
+    def set_friction(self, ids: np.ndarray, mu: np.ndarray) -> None:
+        # MuJoCo takes the larger friction of two geoms: set it on both feet and floor (SPEC §3)
+        self._friction[np.ix_(ids, self._friction_geoms, [0])] = np.asarray(mu)[:, None, None]
+
+    def friction(self) -> np.ndarray:
+        """Sliding friction of the floor per simulation, (N,)."""
+        return self._friction[:, self.index.floor_geom, 0]
+
+    def add_base_velocity(self, ids: np.ndarray, dv_world: np.ndarray) -> None:
+        self._qvel[ids, :3] += dv_world
+
+    def joint_pos(self) -> np.ndarray:
+        return self._qpos[:, self.index.qpos_adr]
+
+    def joint_vel(self) -> np.ndarray:
+        return self._qvel[:, self.index.dof_adr]
+
+    def joint_torque(self) -> np.ndarray:
+        return self._actuator_force  # actuators are created in canonical order
+
+    def foot_pos(self) -> np.ndarray:
+        return self._sensordata[:, self.index.foot_pos_sensor]
+
+    def foot_vel(self) -> np.ndarray:
+        return self._sensordata[:, self.index.foot_vel_sensor]
+
+    def foot_contact_force(self) -> np.ndarray:
+        # feet are massless bodies with nothing applied: cfrc_ext's force part is the contact
+        return self._cfrc_ext[:, self.index.foot_bodies, 3:]
+
+    def body_contact_force(self, bodies: np.ndarray) -> np.ndarray:
+        # cfrc_ext holds contact plus applied forces; remove the applied (base force) part
+        return self._cfrc_ext[:, bodies, 3:] - self._xfrc[:, bodies, :3]
