@@ -20,4 +20,4 @@ def make_env(num_envs: int, seed: int = 0, mode: Mode = "train", **overrides: An
     return Go1Env(num_envs, seed=seed, config=config)
 
 
-__all__ = ["EnvConfig", "Go1Env", "make_env", "__version__"]
+__all__ = ["EnvConfig", "Go1Env", "__version__", "make_env"]

@@ -108,9 +108,7 @@ def eval_config() -> EnvConfig:
         mode="eval",
         stagger_start=False,
         noise=NoiseConfig(enabled=False),
-        commands=CommandConfig(
-            resample_s=5.0, standing_share=0.0, curriculum=False, curriculum_start=1.0
-        ),
+        commands=CommandConfig(resample_s=5.0, standing_share=0.0, curriculum=False, curriculum_start=1.0),
         disturbances=DisturbanceConfig(friction_range=(0.7, 0.7), forces=False, pushes=False),
     )
 

@@ -188,6 +188,11 @@ class Go1Env:
         """Floor contact force on each foot, (N, 4, 3), N, world frame."""
         return self.backend.foot_contact_force().copy()
 
+    def total_contact_force(self) -> np.ndarray:
+        """Sum of all floor contact forces on the robot (feet and any other body), (N, 3), N, world."""
+        bodies = np.arange(1, self.backend.model.nbody)
+        return self.backend.body_contact_force(bodies).sum(axis=1)
+
     @property
     def observation(self) -> Obs:
         if self._obs is None:
@@ -307,9 +312,7 @@ class Go1Env:
             self.backend.set_friction(free, mu)
         free = ids[~self.force_pinned[ids]]
         self.force_base[free] = (
-            sample_force(self.rng, free.size, cfg.disturbances.force_max)
-            if cfg.disturbances.forces
-            else 0.0
+            sample_force(self.rng, free.size, cfg.disturbances.force_max) if cfg.disturbances.forces else 0.0
         )
         free = ids[~self.command_pinned[ids]]
         self.command[free] = sample_commands(self.rng, free.size, cfg.commands, self.curriculum.scale)

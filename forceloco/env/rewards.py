@@ -96,9 +96,7 @@ def collision(s: Snapshot, p: RewardParams, ctx: np.ndarray) -> np.ndarray:
 
 
 #: every Table II term by name (the names of RewardWeights' fields)
-TERMS: dict[str, Term] = {
-    f.name: globals()[f.name] for f in fields(RewardWeights)
-}
+TERMS: dict[str, Term] = {f.name: globals()[f.name] for f in fields(RewardWeights)}
 
 
 class RewardFunction:
