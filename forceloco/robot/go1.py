@@ -16,11 +16,12 @@ NUM_JOINTS = len(JOINT_NAMES)
 
 BASE_BODY = "trunk"
 #: bodies whose floor contact is penalised (Table II "collision")
-COLLISION_BODIES: tuple[str, ...] = tuple(f"{leg}_{part}" for leg in LEGS for part in ("thigh", "calf")) + (
+COLLISION_BODIES: tuple[str, ...] = (
+    *tuple(f"{leg}_{part}" for leg in LEGS for part in ("thigh", "calf")),
     BASE_BODY,
 )
 #: bodies whose floor contact ends an episode (a fall: trunk or hip housings on the floor)
-TERMINATION_BODIES: tuple[str, ...] = (BASE_BODY,) + tuple(f"{leg}_hip" for leg in LEGS)
+TERMINATION_BODIES: tuple[str, ...] = (BASE_BODY, *tuple(f"{leg}_hip" for leg in LEGS))
 
 #: q_nominal per leg (hip, thigh, calf), rad (§III-C)
 NOMINAL_LEG = (0.0, 1.0, -2.0)
