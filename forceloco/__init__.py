@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+import os
 from typing import Any
+
+# headless by default: without a display, render offscreen through EGL (set before mujoco loads)
+if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+    os.environ["MUJOCO_GL"] = "egl"
 
 from forceloco.config import apply_overrides
 from forceloco.env import EnvConfig, Go1Env, Mode, config_for_mode

@@ -111,8 +111,9 @@ class Go1Env:
         actions = self._check_actions(actions)
         self.last_actions[:] = self.actions
         self.actions[:] = actions
-        rot = quat_to_rotmat(self.backend.qpos[:, 3:7])
         q_target = go1.Q_NOMINAL + go1.ACTION_SCALE * actions
+        # the base turns little within 0.02 s: hold the world-frame force over the 4 substeps
+        rot = quat_to_rotmat(self.backend.qpos[:, 3:7])
         diverged = self.backend.step(q_target, to_world(rot, self.force_base))
         self.episode_step += 1
 
@@ -342,5 +343,5 @@ class Go1Env:
         obs = add_noise(true_obs, self._noise, self.rng).astype(np.float32)
         targets = np.concatenate([lin_vel, self.force_base], axis=1).astype(np.float32)
         critic = np.concatenate([true_obs.astype(np.float32), targets], axis=1)
-        history = self.history.push(obs, reset).copy()
+        history = self.history.push(obs, reset)
         return {"policy": obs, "history": history, "critic": critic, "targets": targets}

@@ -48,10 +48,14 @@ class History:
         self.buffer = np.zeros((n, obs_size * length), dtype=np.float32)
 
     def push(self, obs: np.ndarray, reset: np.ndarray | None = None) -> np.ndarray:
-        """Shift by one observation, insert `obs` (N, 45) newest; fill rows where `reset`."""
+        """Shift by one observation, insert `obs` (N, 45) newest; fill rows where `reset`.
+
+        Returns a new array each call, so earlier returned histories never change."""
         k = self.obs_size
-        self.buffer[:, k:] = self.buffer[:, :-k].copy()
-        self.buffer[:, :k] = obs
+        new = np.empty_like(self.buffer)
+        new[:, k:] = self.buffer[:, :-k]
+        new[:, :k] = obs
         if reset is not None and reset.any():
-            self.buffer[reset] = np.tile(obs[reset], (1, self.length))
-        return self.buffer
+            new[reset] = np.tile(obs[reset], (1, self.length))
+        self.buffer = new
+        return new

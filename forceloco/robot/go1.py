@@ -21,7 +21,7 @@ COLLISION_BODIES: tuple[str, ...] = (
     BASE_BODY,
 )
 #: bodies whose floor contact ends an episode (a fall: trunk or hip housings on the floor)
-TERMINATION_BODIES: tuple[str, ...] = (BASE_BODY, *tuple(f"{leg}_hip" for leg in LEGS))
+TERMINATION_BODIES: tuple[str, ...] = (BASE_BODY, *(f"{leg}_hip" for leg in LEGS))
 
 #: q_nominal per leg (hip, thigh, calf), rad (§III-C)
 NOMINAL_LEG = (0.0, 1.0, -2.0)

@@ -91,6 +91,9 @@ def _add_floor(spec: mujoco.MjSpec, visual: bool) -> None:
         light = spec.worldbody.add_light()
         light.pos = [0, 0, 3]
         light.dir = [0, 0, -1]
+        spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
+        spec.visual.headlight.diffuse = [0.6, 0.6, 0.6]
+        spec.material("dark").rgba = [0.22, 0.22, 0.24, 1.0]
 
 
 def _set_collisions(spec: mujoco.MjSpec, visual: bool) -> None:

@@ -101,5 +101,9 @@ class MujocoBatchBackend:
         return self._cfrc_ext[:, self.index.foot_bodies, 3:]
 
     def body_contact_force(self, bodies: np.ndarray) -> np.ndarray:
-        # cfrc_ext holds contact plus applied forces; remove the applied (base force) part
-        return self._cfrc_ext[:, bodies, 3:] - self._xfrc[:, bodies, :3]
+        # cfrc_ext holds contact plus applied forces; only the base has an applied force
+        force = self._cfrc_ext[:, bodies, 3:]
+        applied = bodies == self.index.base_body
+        if applied.any():
+            force[:, applied] -= self._xfrc[:, self.index.base_body, None, :3]
+        return force

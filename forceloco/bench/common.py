@@ -1,0 +1,43 @@
+"""Shared benchmark plumbing: machine description, peak memory, table and JSON output."""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import resource
+import time
+from pathlib import Path
+from typing import Any
+
+
+def machine() -> dict[str, Any]:
+    import mujoco
+    import numpy
+
+    return {
+        "cpus": os.cpu_count(),
+        "processor": platform.processor() or platform.machine(),
+        "python": platform.python_version(),
+        "numpy": numpy.__version__,
+        "mujoco": mujoco.__version__,
+        "date": time.strftime("%Y-%m-%d %H:%M:%S"),
+    }
+
+
+def peak_rss_mib() -> float:
+    """Peak resident memory of this process so far, MiB."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def report(title: str, rows: list[tuple[str, str]], result: dict[str, Any], json_path: Path | None) -> None:
+    """Print a two-column table and write `result` (plus the machine) as JSON."""
+    width = max(len(name) for name, _ in rows)
+    print(title)
+    print("-" * len(title))
+    for name, value in rows:
+        print(f"{name:<{width}}  {value}")
+    if json_path is not None:
+        json_path.parent.mkdir(parents=True, exist_ok=True)
+        json_path.write_text(json.dumps({**result, "machine": machine()}, indent=2) + "\n")
+        print(f"wrote {json_path}")
