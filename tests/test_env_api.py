@@ -125,7 +125,7 @@ def test_step_before_reset_and_bad_ids(eval_env_factory):
 def test_unknown_config_key_suggests_the_right_one():
     with pytest.raises(ConfigError, match="did you mean 'episode_s'"):
         forceloco.make_env(1, episode_sec=5)
-    with pytest.raises(ConfigError, match="disturbances.force_mx"):
+    with pytest.raises(ConfigError, match=r"disturbances\.force_mx"):
         forceloco.make_env(1, disturbances={"force_mx": 5})
     with pytest.raises(ValueError, match="mode"):
         forceloco.make_env(1, mode="test")
