@@ -1,0 +1,125 @@
+"""PPO with rsl_rl's semantics plus c·L_adapt through the shared context (SPEC §5).
+
+Clipped surrogate and clipped value loss, entropy bonus, batch-normalized advantages,
+per-minibatch adaptive-KL learning rate, gradient clipping, one Adam over all parameters.
+The forward/backward can run under bf16 autocast (the losses are computed in fp32).
+"""
+
+from __future__ import annotations
+
+import contextlib
+from dataclasses import dataclass
+
+import torch
+
+from forceloco.algo.storage import RolloutStorage
+from forceloco.nets.actor_critic import ActorCritic
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    learning_rate: float = 1e-3
+    desired_kl: float = 0.01
+    lr_min: float = 1e-5
+    lr_max: float = 1e-2
+    clip: float = 0.2
+    entropy_coef: float = 0.01
+    value_coef: float = 1.0
+    aux_coef: float = 3.0  # c in L = L_PPO + c·L_adapt
+    gamma: float = 0.99
+    lam: float = 0.95
+    epochs: int = 5
+    minibatches: int = 4
+    max_grad_norm: float = 1.0
+    bf16: bool = True  # autocast rollout and update forwards (CPUs with AMX/AVX512-bf16)
+
+
+def precision(bf16: bool):
+    """The autocast context for network forwards: rollouts and updates must share it, so that
+    the update's first log-probs equal the rollout's (bf16 rounding would otherwise show up
+    as KL and as ratio noise)."""
+    return torch.autocast("cpu", dtype=torch.bfloat16) if bf16 else contextlib.nullcontext()
+
+
+def adapt_learning_rate(lr: float, kl: float, cfg: PPOConfig) -> float:
+    """rsl_rl's schedule: ÷1.5 when KL > 2·desired, ×1.5 when 0 < KL < desired/2, clamped."""
+    if kl > 2.0 * cfg.desired_kl:
+        return max(cfg.lr_min, lr / 1.5)
+    if 0.0 < kl < 0.5 * cfg.desired_kl:
+        return min(cfg.lr_max, lr * 1.5)
+    return lr
+
+
+def gaussian_kl(mu_old, sigma_old, mu_new, sigma_new) -> torch.Tensor:
+    """Mean over the batch of KL(old ‖ new) for diagonal Gaussians."""
+    kl = (
+        torch.log(sigma_new / sigma_old)
+        + (sigma_old**2 + (mu_old - mu_new) ** 2) / (2.0 * sigma_new**2)
+        - 0.5
+    )
+    return kl.sum(dim=-1).mean()
+
+
+def surrogate_loss(log_prob, old_log_prob, advantages, clip: float) -> torch.Tensor:
+    ratio = torch.exp(log_prob - old_log_prob)
+    return torch.max(-advantages * ratio, -advantages * ratio.clamp(1.0 - clip, 1.0 + clip)).mean()
+
+
+def clipped_value_loss(value, old_value, returns, clip: float) -> torch.Tensor:
+    clipped = old_value + (value - old_value).clamp(-clip, clip)
+    return torch.max((value - returns) ** 2, (clipped - returns) ** 2).mean()
+
+
+class PPO:
+    def __init__(self, policy: ActorCritic, cfg: PPOConfig, seed: int = 0):
+        self.policy = policy
+        self.cfg = cfg
+        self.learning_rate = cfg.learning_rate
+        self.optimizer = torch.optim.Adam(policy.parameters(), lr=cfg.learning_rate)
+        self.generator = torch.Generator().manual_seed(seed)
+
+    def update(self, storage: RolloutStorage) -> dict[str, float]:
+        """5 epochs × 4 minibatches over the rollout; returns mean losses and the final lr."""
+        cfg, policy = self.cfg, self.policy
+        sums = {"surrogate": 0.0, "value": 0.0, "entropy": 0.0, "aux": 0.0, "kl": 0.0}
+        count = 0
+        old_std = policy.std.detach().clone()  # state-independent: the rollout's std
+        for _ in range(cfg.epochs):
+            for batch in storage.minibatches(cfg.minibatches, self.generator):
+                x = dict(batch)
+                x.update(policy.context.aux_inputs(batch, policy.normalizers))
+                with precision(cfg.bf16):
+                    mean, context = policy.actor_mean(x)
+                    value = policy.value(x).float()
+                mean = mean.float()
+                std = policy.std.expand_as(mean)
+                dist = torch.distributions.Normal(mean, std)
+                log_prob = dist.log_prob(batch["actions"]).sum(-1)
+                entropy = dist.entropy().sum(-1).mean()
+
+                with torch.no_grad():
+                    kl = float(gaussian_kl(batch["mean"], old_std, mean, std))
+                self.learning_rate = adapt_learning_rate(self.learning_rate, kl, cfg)
+                for group in self.optimizer.param_groups:
+                    group["lr"] = self.learning_rate
+
+                surrogate = surrogate_loss(log_prob, batch["log_prob"], batch["advantages"], cfg.clip)
+                value_loss = clipped_value_loss(value, batch["value"], batch["returns"], cfg.clip)
+                loss = surrogate + cfg.value_coef * value_loss - cfg.entropy_coef * entropy
+                aux = policy.context.aux_loss(x, context)
+                if aux is not None:
+                    loss = loss + cfg.aux_coef * aux
+                self.optimizer.zero_grad(set_to_none=True)
+                loss.backward()
+                torch.nn.utils.clip_grad_norm_(policy.parameters(), cfg.max_grad_norm)
+                self.optimizer.step()
+
+                sums["surrogate"] += surrogate.item()
+                sums["value"] += value_loss.item()
+                sums["entropy"] += entropy.item()
+                sums["aux"] += aux.item() if aux is not None else 0.0
+                sums["kl"] += kl
+                count += 1
+        out = {k: v / count for k, v in sums.items()}
+        out["learning_rate"] = self.learning_rate
+        return out

@@ -1,0 +1,1 @@
+"""Evaluation: metrics (§IV-C), controllers loaded from checkpoints, protocols and checks."""

@@ -1,0 +1,105 @@
+"""`forceloco check`: does a checkpoint walk and estimate force? (the training issue's bar)
+
+Walking: eval env, no external force, commands from the full ranges resampled every 5 s;
+pooled tracking score E_vel over the rollout, beside the E_vel of a robot that stands still
+under the same commands (≈ 0.69: a score near it means no walking). Force: standing command,
+a sustained ±30 N force along each base axis; componentwise RMSE of the estimate after 2 s.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+import forceloco
+from forceloco.eval import metrics, rollout
+from forceloco.eval.controller import Controller
+
+WALK_E_VEL_MAX = 0.2
+FORCE_RMSE_MAX = 5.0  # N
+FORCE_N = 30.0
+SETTLE_S = 2.0
+
+
+def force_conditions() -> np.ndarray:
+    """(6, 3): +30 N and −30 N along base x, y, z."""
+    eye = np.eye(3) * FORCE_N
+    return np.concatenate([eye, -eye])[[0, 3, 1, 4, 2, 5]]
+
+
+def walking(controller: Controller, robots: int, seconds: float, seed: int) -> dict:
+    env = forceloco.make_env(robots, seed=seed, mode="eval")
+    env.reset()
+    rec = rollout.run(env, controller, round(seconds / env.dt), progress=True)
+    e_vel = metrics.pooled_score([metrics.d_vel(rec.command, rec.lin_vel, rec.ang_vel[..., 2])])
+    still = np.zeros_like(rec.lin_vel)
+    e_still = metrics.pooled_score([metrics.d_vel(rec.command, still, still[..., 2])])
+    return {"e_vel": e_vel, "e_vel_standing_still": e_still, "falls": int(rec.terminated.sum())}
+
+
+def force(controller: Controller, robots: int, seconds: float, seed: int) -> dict:
+    conditions = force_conditions()
+    n = len(conditions) * robots
+    env = forceloco.make_env(n, seed=seed, mode="eval")
+    env.reset()
+    index = np.repeat(np.arange(len(conditions)), robots)  # condition per env
+    env.set_force(conditions[index])
+    env.set_command(np.zeros(3))
+    rec = rollout.run(env, controller, round(seconds / env.dt), progress=True)
+    if rec.estimate is None:
+        return {"force_rmse_n": None, "note": f"variant {controller.variant!r} has no force estimate"}
+    after = rec.time > SETTLE_S
+    per_condition = {}
+    for c, f in enumerate(conditions):
+        ids = index == c
+        d = metrics.d_force(rec.estimate[after][:, ids, 3:], rec.force[after][:, ids])
+        label = f"{'+' if f.sum() > 0 else '-'}{'xyz'[int(np.argmax(np.abs(f)))]}"
+        per_condition[label] = float(d.mean())
+    return {"force_rmse_n": per_condition, "falls": int(rec.terminated.sum())}
+
+
+def check(
+    path: Path,
+    robots: int = 64,
+    seconds: float = 30.0,
+    force_robots: int = 16,
+    force_seconds: float = 6.0,
+    seed: int = 0,
+    json_path: Path | None = None,
+) -> dict:
+    """Print and return the walking and force-estimation figures of a checkpoint."""
+    controller = Controller.load(path)
+    walk = walking(controller, robots, seconds, seed)
+    est = force(controller, force_robots, force_seconds, seed)
+    rmse = est["force_rmse_n"]
+    worst = max(rmse.values()) if rmse else None
+    result = {
+        "checkpoint": controller.source,
+        "variant": controller.variant,
+        "walking": walk,
+        "force": est,
+        "pass": {
+            "walks": walk["e_vel"] <= WALK_E_VEL_MAX and walk["falls"] == 0,
+            "estimates_force": worst is not None and worst <= FORCE_RMSE_MAX,
+        },
+    }
+    print(f"checkpoint {controller.source} ({controller.variant})")
+    print(
+        f"  walking ({robots} robots, {seconds:.0f} s, full command ranges): "
+        f"E_vel {walk['e_vel']:.3f} (standing still: {walk['e_vel_standing_still']:.3f}; "
+        f"bar ≤ {WALK_E_VEL_MAX}), falls {walk['falls']}"
+    )
+    if rmse:
+        cells = ", ".join(f"{k} {v:.2f}" for k, v in rmse.items())
+        print(
+            f"  force RMSE after {SETTLE_S:.0f} s at ±{FORCE_N:.0f} N (N): {cells}; "
+            f"worst {worst:.2f} (bar ≤ {FORCE_RMSE_MAX})"
+        )
+    else:
+        print(f"  force: {est['note']}")
+    print(f"  pass: walks {result['pass']['walks']}, estimates force {result['pass']['estimates_force']}")
+    if json_path is not None:
+        json_path.write_text(json.dumps(result, indent=2) + "\n")
+    return result

@@ -1,0 +1,35 @@
+"""A trained controller for evaluation: frozen normalizers, actor mean, physical estimates."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from forceloco.nets.actor_critic import ActorCritic
+from forceloco.train import checkpoint
+
+
+class Controller:
+    """Maps the env's observation dict to deterministic actions (and [v̂; ξ̂] if estimated)."""
+
+    def __init__(self, policy: ActorCritic, source: str = ""):
+        self.policy = policy.eval()
+        self.variant = policy.variant
+        self.source = source
+
+    @classmethod
+    def load(cls, path: Path, variant: str | None = None) -> Controller:
+        ckpt = checkpoint.load(Path(path), variant)
+        policy = ActorCritic(ckpt["variant"])
+        policy.load_state_dict(ckpt["model"])
+        return cls(policy, source=str(path))
+
+    @torch.no_grad()
+    def __call__(self, obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray | None]:
+        """(actions (N, 12), estimates (N, 6) [m/s; N] base frame or None)."""
+        raw = {name: torch.from_numpy(value) for name, value in obs.items()}
+        mean, context = self.policy.actor_mean(self.policy.normalize(raw))
+        estimates = self.policy.estimates(context)
+        return mean.numpy(), None if estimates is None else estimates.numpy()

@@ -1,0 +1,54 @@
+"""Per-time-step error metrics, the IQR outlier filter and pooled scores (§IV-C, SPEC §6).
+
+Arrays are (T, N, ·): T time steps, N robots of one condition.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+IQR_FACTOR = 1.5
+
+
+def d_vel(command: np.ndarray, lin_vel: np.ndarray, ang_vel_z: np.ndarray) -> np.ndarray:
+    """(T,) sqrt((1/3N)·Σ_i(‖δv_xy‖² + δω_z²)); command (T, N, 3), lin_vel (T, N, ≥2) m/s base
+    frame, ang_vel_z (T, N) rad/s."""
+    err = np.sum((command[..., :2] - lin_vel[..., :2]) ** 2, axis=-1) + (command[..., 2] - ang_vel_z) ** 2
+    return np.sqrt(err.mean(axis=1) / 3.0)
+
+
+def d_ori(gravity: np.ndarray) -> np.ndarray:
+    """(T,) sqrt((1/N)·Σ_i‖g_xy‖²) from projected gravity (T, N, 3)."""
+    return np.sqrt(np.sum(gravity[..., :2] ** 2, axis=-1).mean(axis=1))
+
+
+def d_force(estimate: np.ndarray, force: np.ndarray) -> np.ndarray:
+    """(T,) componentwise RMSE sqrt((1/3N)·Σ_i‖ξ̂ − ξ‖²), N; both (T, N, 3) base frame."""
+    return np.sqrt(np.sum((estimate - force) ** 2, axis=-1).mean(axis=1) / 3.0)
+
+
+def iqr_filter(values: np.ndarray, factor: float = IQR_FACTOR) -> np.ndarray:
+    """The values inside [Q1 − f·IQR, Q3 + f·IQR] (outliers over time removed)."""
+    values = np.asarray(values, dtype=float)
+    values = values[np.isfinite(values)]
+    if values.size == 0:
+        return values
+    q1, q3 = np.percentile(values, [25, 75])
+    spread = factor * (q3 - q1)
+    return values[(values >= q1 - spread) & (values <= q3 + spread)]
+
+
+def pooled_score(per_condition: list[np.ndarray]) -> float:
+    """E = sqrt(mean of squared per-time errors pooled over conditions), each IQR-filtered."""
+    kept = np.concatenate([iqr_filter(v) for v in per_condition])
+    return float(np.sqrt(np.mean(kept**2)))
+
+
+def relative_reduction(ours: float, base: float) -> float:
+    """1 − E_ours / E_base (positive: ours has less error)."""
+    return 1.0 - ours / base
+
+
+def survival_rate(fell: np.ndarray) -> float:
+    """Share of robots (N,) that completed the rollout without a fall or overturn."""
+    return float(1.0 - np.mean(fell))

@@ -1,0 +1,1 @@
+"""Networks: MLPs, the estimator, the IA VAE encoder, empirical normalizers."""

@@ -1,0 +1,87 @@
+"""Actor, critic, context module and their four empirical normalizers in one module."""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from torch import nn
+
+from forceloco.env import layout
+from forceloco.nets.context import VARIANTS, Context, Inputs
+from forceloco.nets.mlp import mlp
+from forceloco.nets.normalizer import FREEZE_AFTER, EmpiricalNormalizer
+from forceloco.robot.go1 import NUM_JOINTS
+
+
+class ActorCritic(nn.Module):
+    """π_θ([ō; context]) → Gaussian over 12 actions (state-independent std), V_φ(s̄) → 1."""
+
+    def __init__(self, variant: str, init_std: float = 1.0, freeze_after: int = FREEZE_AFTER):
+        super().__init__()
+        if variant not in VARIANTS:
+            raise ValueError(f"unknown variant {variant!r}; choose one of {', '.join(VARIANTS)}")
+        self.variant = variant
+        self.context: Context = VARIANTS[variant]()
+        self.actor = mlp(layout.POLICY.size + self.context.size, NUM_JOINTS)
+        self.critic = mlp(layout.CRITIC.size, 1)
+        self.log_std = nn.Parameter(torch.full((NUM_JOINTS,), math.log(init_std)))
+        self.normalizers = nn.ModuleDict(
+            {
+                "policy": EmpiricalNormalizer(layout.POLICY.size, freeze_after),
+                "history": EmpiricalNormalizer(layout.HISTORY_SIZE, freeze_after),
+                "critic": EmpiricalNormalizer(layout.CRITIC.size, freeze_after),
+                "targets": EmpiricalNormalizer(layout.TARGETS.size, freeze_after),
+            }
+        )
+
+    # ---------------------------------------------------------------- inputs
+    def update_normalizers(self, raw: Inputs) -> None:
+        for name, norm in self.normalizers.items():
+            norm.update(raw[name])
+
+    def normalize(self, raw: Inputs) -> Inputs:
+        """Normalized copies of the raw inputs this variant reads."""
+        out = {name: self.normalizers[name](raw[name]) for name in ("policy", "critic", "targets")}
+        if self.context.uses_history:
+            out["history"] = self.normalizers["history"](raw["history"])
+        return out
+
+    # ---------------------------------------------------------------- heads
+    def actor_mean(self, x: Inputs) -> tuple[torch.Tensor, torch.Tensor]:
+        """(action mean (B, 12), context (B, k)) from normalized inputs."""
+        context = self.context(x)
+        return self.actor(torch.cat([x["policy"], context.to(x["policy"].dtype)], dim=-1)), context
+
+    def value(self, x: Inputs) -> torch.Tensor:
+        return self.critic(x["critic"]).squeeze(-1)
+
+    @property
+    def std(self) -> torch.Tensor:
+        return self.log_std.exp()
+
+    def distribution(self, mean: torch.Tensor) -> torch.distributions.Normal:
+        return torch.distributions.Normal(mean.float(), self.std.expand_as(mean))
+
+    def estimates(self, context: torch.Tensor) -> torch.Tensor | None:
+        """Physical [v̂ (m/s); ξ̂ (N)] (B, 6) from the context (eq. 6), for variants that estimate."""
+        if not self.context.estimates_targets:
+            return None
+        return self.normalizers["targets"].inverse(context[:, : layout.TARGETS.size].float())
+
+    @torch.no_grad()
+    def act(self, x: Inputs) -> dict[str, torch.Tensor]:
+        """Sample actions for a rollout step from normalized inputs."""
+        mean, context = self.actor_mean(x)
+        dist = self.distribution(mean)
+        actions = dist.sample()
+        out = {
+            "actions": actions,
+            "log_prob": dist.log_prob(actions).sum(-1),
+            "value": self.value(x).float(),
+            "mean": mean.float(),
+        }
+        estimates = self.estimates(context)
+        if estimates is not None:
+            out["estimates"] = estimates
+        return out

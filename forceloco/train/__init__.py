@@ -1,0 +1,1 @@
+"""Training: presets, the runner loop, checkpoints and logs."""

@@ -1,0 +1,83 @@
+"""Checkpoints: written atomically, checked on load (variant, layout, format)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from forceloco import __version__
+from forceloco.env import layout
+
+FORMAT = 1
+LAYOUT = {"policy": layout.POLICY.size, "history": layout.HISTORY_SIZE, "critic": layout.CRITIC.size}
+
+
+class CheckpointError(ValueError):
+    """A checkpoint is missing, unreadable, or made for something else."""
+
+
+def code_version() -> str:
+    """Package version plus the git commit of the working tree, if there is one."""
+    try:
+        commit = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"],
+            capture_output=True,
+            text=True,
+            check=True,
+            cwd=Path(__file__).parent,
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            cwd=Path(__file__).parent,
+        ).stdout.strip()
+        return f"{__version__}+{commit}{'-dirty' if dirty else ''}"
+    except (OSError, subprocess.CalledProcessError):
+        return __version__
+
+
+def save(path: Path, payload: dict[str, Any]) -> None:
+    """Write `payload` plus format, layout and code version; atomic (tmp file + rename)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    full = {"format": FORMAT, "layout": LAYOUT, "code_version": code_version(), **payload}
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    torch.save(full, tmp)
+    os.replace(tmp, path)
+
+
+def load(path: Path, variant: str | None = None) -> dict[str, Any]:
+    """Load and check a checkpoint; `variant` (if given) must match the one it was trained as."""
+    path = Path(path)
+    if path.is_dir():
+        path = latest(path)
+    if not path.is_file():
+        raise CheckpointError(f"checkpoint {path} not found; train one with `forceloco train`")
+    try:
+        ckpt = torch.load(path, map_location="cpu", weights_only=False)
+    except Exception as err:
+        raise CheckpointError(f"{path} is not a forceloco checkpoint ({err})") from err
+    if not isinstance(ckpt, dict) or ckpt.get("format") != FORMAT:
+        raise CheckpointError(f"{path} is not a forceloco checkpoint (format {FORMAT} expected)")
+    if ckpt.get("layout") != LAYOUT:
+        raise CheckpointError(
+            f"{path} was made for observation layout {ckpt.get('layout')}, this code uses {LAYOUT}"
+        )
+    if variant is not None and ckpt["variant"] != variant:
+        raise CheckpointError(
+            f"{path} is a {ckpt['variant']!r} checkpoint, but {variant!r} was asked for; "
+            f"pass --variant {ckpt['variant']} or pick a {variant!r} checkpoint"
+        )
+    return ckpt
+
+
+def latest(run_dir: Path) -> Path:
+    """The checkpoint with the highest iteration in a run folder."""
+    found = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+    if not found:
+        raise CheckpointError(f"no model_<iter>.pt in {run_dir}; is it a forceloco run folder?")
+    return found[-1]

@@ -1,0 +1,215 @@
+"""The training loop (Algorithm 1): collect T steps from N envs, then one PPO update."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+import forceloco
+from forceloco.algo.ppo import PPO, PPOConfig, precision
+from forceloco.algo.storage import RolloutStorage
+from forceloco.config import to_dict
+from forceloco.env import layout
+from forceloco.nets.actor_critic import ActorCritic
+from forceloco.train import checkpoint
+from forceloco.train.config import TrainConfig
+from forceloco.train.logger import RunLogger
+
+
+def to_inputs(obs: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
+    """Torch views of the env's float32 observation arrays (no copy)."""
+    return {name: torch.from_numpy(value) for name, value in obs.items()}
+
+
+def config_from_dict(data: dict) -> TrainConfig:
+    data = dict(data)
+    data["ppo"] = PPOConfig(**data["ppo"])
+    return TrainConfig(**data)
+
+
+class Runner:
+    """Owns the env, the networks, PPO and the logs of one run folder."""
+
+    def __init__(self, cfg: TrainConfig, run_dir: Path):
+        self.cfg = cfg
+        self.run_dir = Path(run_dir)
+        threads = cfg.torch_threads or torch.get_num_threads()
+        torch.set_num_threads(threads)
+        torch.manual_seed(cfg.seed)
+        self.env = forceloco.make_env(cfg.num_envs, seed=cfg.seed, mode="train", nthread=cfg.nthread)
+        self.policy = ActorCritic(cfg.variant, cfg.init_std, cfg.freeze_normalizers_after)
+        self.ppo = PPO(self.policy, cfg.ppo, seed=cfg.seed)
+        self.storage = RolloutStorage(
+            cfg.steps_per_env, cfg.num_envs, store_history=self.policy.context.uses_history
+        )
+        self.iteration = 0
+        self.obs = self.env.reset()
+        self._returns = np.zeros(cfg.num_envs)
+        self._lengths = np.zeros(cfg.num_envs)
+
+    # ------------------------------------------------------------ checkpoints
+    def save(self) -> Path:
+        path = self.run_dir / f"model_{self.iteration}.pt"
+        checkpoint.save(
+            path,
+            {
+                "variant": self.cfg.variant,
+                "iteration": self.iteration,
+                "config": to_dict(self.cfg),
+                "model": self.policy.state_dict(),
+                "optimizer": self.ppo.optimizer.state_dict(),
+                "learning_rate": self.ppo.learning_rate,
+                "curriculum": self.env.curriculum.state_dict(),
+                "rng": {
+                    "env": self.env.rng.bit_generator.state,
+                    "torch": torch.get_rng_state(),
+                    "ppo": self.ppo.generator.get_state(),
+                },
+            },
+        )
+        return path
+
+    def restore(self, ckpt: dict) -> None:
+        self.policy.load_state_dict(ckpt["model"])
+        self.ppo.optimizer.load_state_dict(ckpt["optimizer"])
+        self.ppo.learning_rate = ckpt["learning_rate"]
+        self.env.curriculum.load_state_dict(ckpt["curriculum"])
+        self.env.rng.bit_generator.state = ckpt["rng"]["env"]
+        torch.set_rng_state(ckpt["rng"]["torch"])
+        self.ppo.generator.set_state(ckpt["rng"]["ppo"])
+        self.iteration = ckpt["iteration"]
+        self.obs = self.env.reset()  # physics restarts from fresh episodes
+
+    # ------------------------------------------------------------ the loop
+    def collect(self) -> dict[str, float]:
+        """Fill the storage with T steps; return rollout statistics."""
+        cfg, policy, storage = self.cfg, self.policy, self.storage
+        storage.clear()
+        finished_returns, finished_lengths = [], []
+        term_sums: dict[str, list[np.ndarray]] = {}
+        sq_err = np.zeros(layout.TARGETS.size)
+        for _ in range(cfg.steps_per_env):
+            raw = to_inputs(self.obs)
+            policy.update_normalizers(raw)
+            x = policy.normalize(raw)
+            with precision(cfg.ppo.bf16):
+                out = policy.act(x)
+            self.obs, reward, done, info = self.env.step(out["actions"].numpy())
+            reward_t = torch.from_numpy(reward)
+            time_outs = torch.from_numpy(info["time_outs"])
+            # bootstrap time-outs with the value of the state the action was taken in
+            reward_t = reward_t + cfg.ppo.gamma * out["value"] * time_outs
+            storage.add(
+                policy=x["policy"],
+                history=x.get("history", x["policy"]),
+                critic=x["critic"],
+                targets=x["targets"],
+                raw_targets=raw["targets"],
+                raw_true_policy=raw["critic"][:, : layout.POLICY.size],
+                actions=out["actions"],
+                mean=out["mean"],
+                log_prob=out["log_prob"],
+                value=out["value"],
+                reward=reward_t,
+                done=torch.from_numpy(done).float(),
+            )
+            if "estimates" in out:
+                sq_err += ((out["estimates"].numpy() - raw["targets"].numpy()) ** 2).mean(axis=0)
+            self._returns += reward
+            self._lengths += 1
+            ids = info["episode"]["ids"]
+            if ids.size:
+                finished_returns.append(self._returns[ids].copy())
+                finished_lengths.append(self._lengths[ids].copy())
+                self._returns[ids] = 0.0
+                self._lengths[ids] = 0.0
+                for name, value in info["episode"]["sums"].items():
+                    term_sums.setdefault(name, []).append(value)
+        with torch.no_grad(), precision(cfg.ppo.bf16):
+            last_value = policy.value(policy.normalize(to_inputs(self.obs))).float()
+        storage.compute_returns(last_value, cfg.ppo.gamma, cfg.ppo.lam)
+
+        def mean(chunks: list[np.ndarray], scale: float = 1.0) -> float:
+            # NaN when no episode ended in this rollout, so the CSV keeps one column set
+            return float(np.concatenate(chunks).mean() * scale) if chunks else float("nan")
+
+        stats = {
+            "reward/step": float(storage.data["reward"].mean()),
+            "curriculum/scale": self.env.curriculum.scale,
+            "episode/return": mean(finished_returns),
+            "episode/length_s": mean(finished_lengths, self.env.dt),
+            "episode/finished": float(sum(len(c) for c in finished_returns)),
+        }
+        for name in self.env.rewards.weights:
+            stats[f"reward_terms/{name}"] = mean(term_sums.get(name, []))
+        if policy.context.estimates_targets:
+            rmse = np.sqrt(sq_err / cfg.steps_per_env)
+            stats["estimation/velocity_rmse_mps"] = float(np.sqrt((rmse[:3] ** 2).mean()))
+            stats["estimation/force_rmse_n"] = float(np.sqrt((rmse[3:] ** 2).mean()))
+        return stats
+
+    def train(self, progress: bool = True) -> Path:
+        """Run until `cfg.iterations`; checkpoint every `save_interval` and at the end."""
+        cfg = self.cfg
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        (self.run_dir / "config.json").write_text(json.dumps(to_dict(cfg), indent=2) + "\n")
+        logger = RunLogger(self.run_dir)
+        samples = cfg.num_envs * cfg.steps_per_env
+        bar = tqdm(
+            total=cfg.iterations, initial=self.iteration, disable=not progress, unit="it", dynamic_ncols=True
+        )
+        last = None
+        try:
+            while self.iteration < cfg.iterations:
+                t0 = time.perf_counter()
+                stats = self.collect()
+                t1 = time.perf_counter()
+                losses = self.ppo.update(self.storage)
+                t2 = time.perf_counter()
+                self.iteration += 1
+                stats.update({f"loss/{k}": v for k, v in losses.items() if k != "learning_rate"})
+                stats["train/learning_rate"] = losses["learning_rate"]
+                stats["train/action_std"] = self.policy.std.mean().item()
+                stats["perf/collect_s"] = t1 - t0
+                stats["perf/update_s"] = t2 - t1
+                stats["perf/samples_per_s"] = samples / (t2 - t0)
+                logger.log(self.iteration, stats)
+                bar.update(1)
+                bar.set_postfix(
+                    reward=f"{stats.get('episode/return', float('nan')):.2f}",
+                    force_rmse=f"{stats.get('estimation/force_rmse_n', float('nan')):.1f}",
+                    refresh=False,
+                )
+                if self.iteration % cfg.save_interval == 0 or self.iteration == cfg.iterations:
+                    last = self.save()
+        finally:
+            bar.close()
+            logger.close()
+        return last if last is not None else self.save()
+
+
+def train(cfg: TrainConfig, run_dir: Path, progress: bool = True) -> Path:
+    """Start a fresh run in `run_dir`; return the last checkpoint's path."""
+    if run_dir.exists() and any(run_dir.glob("model_*.pt")):
+        raise FileExistsError(
+            f"{run_dir} already holds checkpoints; continue it with --resume {run_dir.name} "
+            "or choose another --run-name"
+        )
+    return Runner(cfg, run_dir).train(progress)
+
+
+def resume(run_dir: Path, iterations: int | None = None, progress: bool = True) -> Path:
+    """Continue the run in `run_dir` from its last checkpoint (optionally to more iterations)."""
+    ckpt = checkpoint.load(checkpoint.latest(run_dir))
+    cfg = config_from_dict(ckpt["config"])
+    if iterations is not None:
+        cfg = dataclasses.replace(cfg, iterations=iterations)
+    runner = Runner(cfg, run_dir)
+    runner.restore(ckpt)
+    return runner.train(progress)
