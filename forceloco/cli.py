@@ -16,26 +16,42 @@ from forceloco.train.config import Preset, Variant
 
 
 def bench(
-    target: Annotated[Literal["env"], tyro.conf.arg(help="what to benchmark")],
+    target: Annotated[Literal["env", "learn", "train", "precision"], tyro.conf.arg(help="what to benchmark")],
     /,
-    envs: int = 1024,
-    steps: int = 200,
+    envs: int | None = None,
+    steps: int | None = None,
+    iterations: int = 5,
     nthread: int = 0,
     json: Path | None = None,
 ) -> None:
     """Speed and memory benchmarks, measured side by side with a reference.
 
     Args:
-        target: "env": full env step vs raw Batch.step(nstep=4) of the same model.
-        envs: number of parallel environments.
-        steps: timed control steps.
-        nthread: physics threads (0 = all CPUs).
+        target: env (env step vs raw Batch.step), learn (PPO update vs rsl-rl-lib), train
+            (rollout + update samples/s and their split), precision (fp32 vs bf16 loss curves).
+        envs: parallel environments (default: env 1024, learn 4096, train 1024, precision 256).
+        steps: env: timed control steps (200); learn: steps per env in the batch (24).
+        iterations: train: timed iterations; precision: iterations per run.
+        nthread: env: physics threads (0 = all CPUs).
         json: write the figures here.
     """
-    from forceloco.bench import env_step
-
     if target == "env":
-        env_step.run(envs, steps, nthread, json)
+        from forceloco.bench import env_step
+
+        env_step.run(envs or 1024, steps or 200, nthread, json)
+    elif target == "learn":
+        from forceloco.bench import learn
+
+        learn.run(envs or 4096, steps or 24, json)
+    elif target == "train":
+        from forceloco.bench import train_step
+
+        train_step.run(envs or 1024, iterations, json_path=json)
+    else:
+        from forceloco.bench import precision
+
+        png = json.with_suffix(".png") if json is not None else None
+        precision.run(envs or 256, iterations, png=png, json_path=json)
 
 
 def train(
@@ -104,7 +120,23 @@ def check(
     run(checkpoint, robots, seconds, force_robots, seed=seed, json_path=json)
 
 
-COMMANDS = {"play": play, "train": train, "check": check, "bench": bench}
+def curves(
+    runs: Annotated[list[str], tyro.conf.arg(help="run folders, optionally LABEL=PATH")],
+    /,
+    out: Path = Path("training_curves.png"),
+    title: str = "",
+) -> None:
+    """Plot training curves of runs (raw light, Gaussian-smoothed σ = 3 samples solid)."""
+    from forceloco.eval.figures import training_curves
+
+    parsed = dict(r.split("=", 1) if "=" in r else (Path(r).name, r) for r in runs)
+    for label, path in parsed.items():
+        if not (Path(path) / "metrics.csv").is_file() and not Path(path).is_file():
+            raise FileNotFoundError(f"{path} holds no metrics.csv (run {label!r})")
+    print(f"wrote {training_curves({k: Path(v) for k, v in parsed.items()}, out, title)}")
+
+
+COMMANDS = {"play": play, "train": train, "check": check, "curves": curves, "bench": bench}
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -9,22 +9,27 @@ import numpy as np
 
 import forceloco
 from forceloco.env.spatial import quat_to_rotmat, to_world
+from forceloco.eval.controller import Controller
 from forceloco.render.scene import Go1Renderer, write_png, write_video
 from forceloco.robot import go1
 
-Policy = Callable[[dict[str, np.ndarray]], np.ndarray]
+#: obs → (actions (N, 12), estimates (N, 6) [m/s; N] or None)
+Policy = Callable[[dict[str, np.ndarray]], tuple[np.ndarray, np.ndarray | None]]
 
 
 def random_policy(seed: int) -> Policy:
     """Uniform random actions in [−1, 1] (q_des within ±0.2 rad of q_nominal)."""
     rng = np.random.default_rng(seed)
-    return lambda obs: rng.uniform(-1.0, 1.0, size=(obs["policy"].shape[0], go1.NUM_JOINTS))
+    return lambda obs: (rng.uniform(-1.0, 1.0, size=(obs["policy"].shape[0], go1.NUM_JOINTS)), None)
 
 
 def load_policy(name: str, seed: int) -> Policy:
+    """ "random", or a checkpoint file or run folder (its latest checkpoint)."""
     if name == "random":
         return random_policy(seed)
-    raise ValueError(f"unknown policy {name!r}; use --policy random")
+    if not Path(name).exists():
+        raise FileNotFoundError(f"--policy {name!r} is neither 'random' nor an existing checkpoint path")
+    return Controller.load(Path(name))
 
 
 def play(
@@ -39,10 +44,11 @@ def play(
     width: int = 480,
     height: int = 360,
 ) -> None:
-    """Render a rollout of one Go1 with the applied external force drawn as an orange arrow.
+    """Render a rollout of one Go1 with the applied external force drawn as an orange arrow
+    (and the controller's estimate, if it has one, as a blue arrow).
 
     Args:
-        policy: "random" (uniform actions).
+        policy: "random" (uniform actions) or a checkpoint file / run folder.
         seconds: rollout length, s.
         video: MP4 to write.
         png: PNG still of the last frame.
@@ -72,11 +78,13 @@ def play(
     frames = []
     with Go1Renderer(width, height) as renderer:
         for k in range(round(seconds / go1.CONTROL_DT)):
-            obs, _, _, _ = env.step(act(obs))
+            actions, estimates = act(obs)
+            obs, _, _, _ = env.step(actions)
             if k % every == 0:
                 rot = quat_to_rotmat(env.backend.qpos[:, 3:7])
                 force_world = to_world(rot, env.applied_force())[0]
-                frames.append(renderer.frame(env.backend.qpos[0], force_world))
+                estimate_world = None if estimates is None else to_world(rot, estimates[:, 3:])[0]
+                frames.append(renderer.frame(env.backend.qpos[0], force_world, estimate_world))
     if video is not None:
         write_video(Path(video), frames, fps=1 / (every * go1.CONTROL_DT))
         print(f"wrote {video} ({len(frames)} frames)")

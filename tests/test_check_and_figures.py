@@ -1,0 +1,82 @@
+import builtins
+import json
+
+import numpy as np
+import pytest
+
+from forceloco import cli
+from forceloco.bench import learn
+from forceloco.eval import check, figures
+from forceloco.train.config import preset_config
+from forceloco.train.runner import train
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    run = tmp_path_factory.mktemp("logs") / "smoke"
+    train(preset_config("smoke"), run, progress=False)
+    return run
+
+
+def test_check_reports_walking_and_force_figures(smoke_run, tmp_path, capsys):
+    out = tmp_path / "check.json"
+    result = check.check(smoke_run, robots=4, seconds=1.0, force_robots=2, force_seconds=2.5, json_path=out)
+    assert json.loads(out.read_text())["variant"] == "ours"
+    assert set(result["force"]["force_rmse_n"]) == {"+x", "-x", "+y", "-y", "+z", "-z"}
+    # the standing-still reference under full-range commands is ≈ 0.69 (sqrt(1.417/3))
+    assert 0.3 < result["walking"]["e_vel_standing_still"] < 1.0
+    assert "E_vel" in capsys.readouterr().out
+
+
+def test_force_conditions_are_30n_along_each_axis():
+    f = check.force_conditions()
+    assert f.shape == (6, 3)
+    np.testing.assert_allclose(np.abs(f).sum(axis=1), 30.0)
+    np.testing.assert_allclose(f.sum(axis=0), 0.0)
+
+
+def test_gaussian_smoothing():
+    np.testing.assert_allclose(figures.gaussian_smooth(np.full(20, 3.0)), 3.0)
+    impulse = np.zeros(41)
+    impulse[20] = 1.0
+    s = figures.gaussian_smooth(impulse, sigma=3.0)
+    assert s.argmax() == 20 and s[20] == pytest.approx(1 / (3.0 * np.sqrt(2 * np.pi)), rel=0.01)
+    with_nan = np.array([1.0, np.nan, 1.0, 1.0])
+    np.testing.assert_allclose(figures.gaussian_smooth(with_nan), 1.0)
+
+
+def test_curves_command_writes_png(smoke_run, tmp_path):
+    out = tmp_path / "curves.png"
+    cli.main(["curves", f"ours={smoke_run}", "--out", str(out)])
+    assert out.stat().st_size > 10_000
+
+
+def test_learn_benchmark_runs_our_update():
+    rollout = learn.random_rollout(32, 4)
+    from forceloco.nets.actor_critic import ActorCritic
+
+    seconds, losses = learn.time_ours(ActorCritic("ours"), rollout, bf16=True)
+    assert seconds > 0 and losses["aux"] > 0
+
+
+def test_learn_benchmark_names_the_missing_reference(monkeypatch):
+    real_import = builtins.__import__
+
+    def no_rsl(name, *args, **kwargs):
+        if name.startswith("rsl_rl"):
+            raise ImportError("No module named 'rsl_rl'")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_rsl)
+    from forceloco.nets.actor_critic import ActorCritic
+
+    with pytest.raises(ImportError, match=r"pip install rsl-rl-lib==5\.5\.1"):
+        learn.time_rsl_rl(ActorCritic("ours"), learn.random_rollout(8, 2))
+
+
+def test_learn_benchmark_against_rsl_rl(tmp_path):
+    pytest.importorskip("rsl_rl")
+    out = tmp_path / "learn.json"
+    learn.run(num_envs=64, steps=4, json_path=out)
+    result = json.loads(out.read_text())
+    assert result["rsl_rl_lib_s"] > 0 and result["forceloco_bf16_s"] > 0

@@ -1,0 +1,67 @@
+"""A short real training run whose estimation loss moves; checkpoints, resume and bad input."""
+
+import csv
+
+import pytest
+import torch
+
+from forceloco.eval.controller import Controller
+from forceloco.train import checkpoint
+from forceloco.train.config import preset_config
+from forceloco.train.runner import resume, train
+
+
+@pytest.fixture(scope="module")
+def ours_run(tmp_path_factory):
+    run = tmp_path_factory.mktemp("logs") / "ours"
+    cfg = preset_config("smoke", num_envs=64, steps_per_env=24, iterations=6, save_interval=3)
+    train(cfg, run, progress=False)
+    return run
+
+
+def test_training_writes_logs_and_checkpoints(ours_run):
+    assert sorted(p.name for p in ours_run.glob("model_*.pt")) == ["model_3.pt", "model_6.pt"]
+    rows = list(csv.DictReader((ours_run / "metrics.csv").open()))
+    assert len(rows) == 6
+    aux = [float(r["loss/aux"]) for r in rows]
+    assert aux[-1] < 0.8 * aux[0]  # L_adapt falls from the first iteration
+    assert float(rows[-1]["estimation/force_rmse_n"]) > 0
+    assert list(ours_run.glob("events.out.tfevents.*"))
+
+
+def test_resume_continues_counters_and_state(ours_run):
+    before = checkpoint.load(ours_run)
+    resume(ours_run, iterations=7, progress=False)
+    after = checkpoint.load(ours_run)
+    assert after["iteration"] == 7
+    count = "normalizers.history.count"
+    assert float(after["model"][count]) > float(before["model"][count])
+    assert after["optimizer"]["state"][0]["step"] > before["optimizer"]["state"][0]["step"]
+    rows = list(csv.DictReader((ours_run / "metrics.csv").open()))
+    assert [int(r["iteration"]) for r in rows] == list(range(1, 8))
+
+
+def test_refuses_to_overwrite_a_run(ours_run):
+    with pytest.raises(FileExistsError, match="--resume"):
+        train(preset_config("smoke"), ours_run, progress=False)
+
+
+def test_wrong_variant_and_missing_checkpoint_are_clear(ours_run, tmp_path):
+    with pytest.raises(checkpoint.CheckpointError, match="'ours' checkpoint, but 'dr'"):
+        Controller.load(ours_run, variant="dr")
+    with pytest.raises(checkpoint.CheckpointError, match="not found"):
+        checkpoint.load(tmp_path / "nope.pt")
+    junk = tmp_path / "junk.pt"
+    junk.write_text("hello")
+    with pytest.raises(checkpoint.CheckpointError, match="not a forceloco checkpoint"):
+        checkpoint.load(junk)
+    torch.save({"format": 1, "layout": {"policy": 48}}, tmp_path / "old.pt")
+    with pytest.raises(checkpoint.CheckpointError, match="layout"):
+        checkpoint.load(tmp_path / "old.pt")
+
+
+@pytest.mark.parametrize("variant", ["dr", "ia", "oracle"])
+def test_every_variant_trains(tmp_path, variant):
+    last = train(preset_config("smoke", variant=variant), tmp_path / variant, progress=False)
+    ctl = Controller.load(last, variant=variant)
+    assert ctl.variant == variant
