@@ -44,6 +44,28 @@ class RolloutStorage:
                 self.data[name][self.step].copy_(value)
         self.step += 1
 
+    def add_step(
+        self,
+        x: dict[str, torch.Tensor],
+        raw: dict[str, torch.Tensor],
+        out: dict[str, torch.Tensor],
+        reward: torch.Tensor,
+        done: torch.Tensor,
+    ) -> None:
+        """Store one rollout step: normalized inputs `x`, raw labels from `raw`, the policy's
+        `out` (actions, mean, log_prob, value), reward (N,) and done (N,) as floats."""
+        self.add(
+            **x,
+            raw_targets=raw["targets"],
+            raw_true_policy=raw["critic"][:, : layout.POLICY.size],
+            actions=out["actions"],
+            mean=out["mean"],
+            log_prob=out["log_prob"],
+            value=out["value"],
+            reward=reward,
+            done=done,
+        )
+
     def clear(self) -> None:
         self.step = 0
 

@@ -50,17 +50,7 @@ def fill_ours(policy: ActorCritic, rollout, bf16: bool) -> RolloutStorage:
         x = policy.normalize(raw)
         with precision(bf16):
             out = policy.act(x)
-        storage.add(
-            **x,
-            raw_targets=raw["targets"],
-            raw_true_policy=raw["critic"][:, : layout.POLICY.size],
-            actions=out["actions"],
-            mean=out["mean"],
-            log_prob=out["log_prob"],
-            value=out["value"],
-            reward=raw["reward"],
-            done=raw["done"],
-        )
+        storage.add_step(x, raw, out, raw["reward"], raw["done"])
     with torch.no_grad(), precision(bf16):
         last = policy.value(policy.normalize(rollout[-1])).float()
     storage.compute_returns(last, 0.99, 0.95)

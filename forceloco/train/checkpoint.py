@@ -42,7 +42,7 @@ def code_version() -> str:
 
 
 def save(path: Path, payload: dict[str, Any]) -> None:
-    """Write `payload` plus format, layout and code version; atomic (tmp file + rename)."""
+    """Write `payload` plus format, layout and (unless given) code version; atomic."""
     path.parent.mkdir(parents=True, exist_ok=True)
     full = {"format": FORMAT, "layout": LAYOUT, "code_version": code_version(), **payload}
     tmp = path.with_suffix(path.suffix + ".tmp")

@@ -49,6 +49,7 @@ class Runner:
             cfg.steps_per_env, cfg.num_envs, store_history=self.policy.context.uses_history
         )
         self.iteration = 0
+        self.code_version = checkpoint.code_version()  # of the code this process runs
         self.obs = self.env.reset()
         self._returns = np.zeros(cfg.num_envs)
         self._lengths = np.zeros(cfg.num_envs)
@@ -59,6 +60,7 @@ class Runner:
         checkpoint.save(
             path,
             {
+                "code_version": self.code_version,
                 "variant": self.cfg.variant,
                 "iteration": self.iteration,
                 "config": to_dict(self.cfg),
@@ -105,20 +107,7 @@ class Runner:
             time_outs = torch.from_numpy(info["time_outs"])
             # bootstrap time-outs with the value of the state the action was taken in
             reward_t = reward_t + cfg.ppo.gamma * out["value"] * time_outs
-            storage.add(
-                policy=x["policy"],
-                history=x.get("history", x["policy"]),
-                critic=x["critic"],
-                targets=x["targets"],
-                raw_targets=raw["targets"],
-                raw_true_policy=raw["critic"][:, : layout.POLICY.size],
-                actions=out["actions"],
-                mean=out["mean"],
-                log_prob=out["log_prob"],
-                value=out["value"],
-                reward=reward_t,
-                done=torch.from_numpy(done).float(),
-            )
+            storage.add_step(x, raw, out, reward_t, torch.from_numpy(done).float())
             if "estimates" in out:
                 sq_err += ((out["estimates"].numpy() - raw["targets"].numpy()) ** 2).mean(axis=0)
             self._returns += reward
