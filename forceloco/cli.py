@@ -136,7 +136,53 @@ def curves(
     print(f"wrote {training_curves({k: Path(v) for k, v in parsed.items()}, out, title)}")
 
 
-COMMANDS = {"play": play, "train": train, "check": check, "curves": curves, "bench": bench}
+Protocol = Literal["force", "tracking", "survival", "transient", "payload", "pulls", "payload-walk", "all"]
+
+
+def evaluate(
+    checkpoint: Annotated[list[str], tyro.conf.arg(help="METHOD=PATH, method one of ours, dr, ia, oracle")],
+    protocol: list[Protocol] = ["all"],  # noqa: B006 (tyro reads the default)
+    robots: int = 8,
+    survival_robots: int = 32,
+    seconds: float = 30.0,
+    seed: int = 0,
+    out: Path = Path("out/eval"),
+    resume: bool = False,
+    progress: bool = True,
+) -> None:
+    """Run the paper's protocols (SPEC §6) and write metrics.csv/json, figures and report.md.
+
+    Args:
+        checkpoint: one or more METHOD=PATH (file or run folder).
+        protocol: which protocols (all = every one).
+        robots: robots per sweep condition (paper: 4096).
+        survival_robots: robots per survival case (paper: 1024).
+        seconds: rollout length of the sweeps and survival test, s.
+        seed: evaluation seed.
+        out: output folder.
+        resume: skip protocols whose results are already in --out.
+        progress: show progress bars.
+    """
+    from forceloco.eval.evaluate import ORDER, parse_checkpoints
+    from forceloco.eval.evaluate import evaluate as run
+    from forceloco.eval.protocols import Settings
+
+    names = list(ORDER) if "all" in protocol else list(protocol)
+    settings = Settings(
+        robots=robots, survival_robots=survival_robots, seconds=seconds, seed=seed, progress=progress
+    )
+    run(parse_checkpoints(checkpoint), names, settings, out, resume)
+    print(f"wrote {out / 'report.md'}")
+
+
+COMMANDS = {
+    "play": play,
+    "train": train,
+    "check": check,
+    "evaluate": evaluate,
+    "curves": curves,
+    "bench": bench,
+}
 
 
 def main(argv: list[str] | None = None) -> None:

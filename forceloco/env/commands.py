@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 from forceloco.env.config import CommandConfig
+from forceloco.env.random import RandomSource
 
 
-def sample_commands(rng: np.random.Generator, n: int, cfg: CommandConfig, scale: float) -> np.ndarray:
+def sample_commands(rng: RandomSource, n: int, cfg: CommandConfig, scale: float) -> np.ndarray:
     """Commands (n, 3): v_x, v_y (m/s) from ±scale·range, ω_z (rad/s) from the full range.
 
     A `standing_share` of them is zero; planar parts with norm below `zero_threshold` become zero.

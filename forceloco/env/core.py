@@ -12,6 +12,7 @@ from forceloco.env.commands import CommandCurriculum, sample_commands
 from forceloco.env.config import EnvConfig
 from forceloco.env.disturbances import Schedule, sample_force, sample_friction, sample_push
 from forceloco.env.observations import History, add_noise, noise_half_widths, policy_obs
+from forceloco.env.random import EnvRandom
 from forceloco.env.rewards import RewardFunction
 from forceloco.env.snapshot import Snapshot
 from forceloco.env.spatial import (
@@ -46,12 +47,18 @@ class Go1Env:
         seed: int = 0,
         config: EnvConfig | None = None,
         backend: PhysicsBackend | None = None,
+        robot_keys: np.ndarray | None = None,
     ):
         if num_envs < 1:
             raise ValueError(f"num_envs must be at least 1, got {num_envs}")
         self.cfg = config if config is not None else EnvConfig()
         self.num_envs = n = num_envs
-        self.rng = np.random.default_rng(seed)
+        # per-env random streams: env i draws from (seed, robot_keys[i]) only, so a robot's
+        # randomness does not depend on the batch around it (sweeps share keys across conditions)
+        keys = np.arange(n) if robot_keys is None else np.asarray(robot_keys)
+        if keys.shape != (n,):
+            raise ValueError(f"robot_keys must have shape ({n},), got {keys.shape}")
+        self.random = EnvRandom(seed, keys)
         self.backend = backend if backend is not None else MujocoBatchBackend(n, self.cfg.nthread)
         self.dt = go1.CONTROL_DT
         self.max_steps = round(self.cfg.episode_s / self.dt)
@@ -67,11 +74,12 @@ class Go1Env:
         self._noise = noise_half_widths(self.cfg.noise)
         self._all = np.arange(n)
         stagger = self.cfg.stagger_start
-        self._command_timer = Schedule(n, cmd.resample_s / self.dt, self.rng, stagger)
+        rng = self.random.for_ids(self._all)
+        self._command_timer = Schedule(n, cmd.resample_s / self.dt, rng, stagger)
         force_period = dist.force_resample_s / self.dt if dist.forces else np.inf
-        self._force_timer = Schedule(n, force_period, self.rng, stagger)
+        self._force_timer = Schedule(n, force_period, rng, stagger)
         push_period = dist.push_interval_s / self.dt if dist.pushes else np.inf
-        self._push_timer = Schedule(n, push_period, self.rng, stagger)
+        self._push_timer = Schedule(n, push_period, rng, stagger)
 
         self.actions = np.zeros((n, go1.NUM_JOINTS))
         self.last_actions = np.zeros((n, go1.NUM_JOINTS))
@@ -95,7 +103,8 @@ class Go1Env:
         """Reset every env; return the first observations."""
         self._reset_envs(self._all)
         if self.cfg.stagger_start:
-            self.episode_step[:] = self.rng.integers(0, self.max_steps, size=self.num_envs)
+            rng = self.random.for_ids(self._all)
+            self.episode_step[:] = rng.integers(0, self.max_steps, size=self.num_envs)
         self._obs = self._observe(np.ones(self.num_envs, dtype=bool))
         return self._obs
 
@@ -270,19 +279,20 @@ class Go1Env:
         cmd_ids = cmd_ids[alive[cmd_ids] & ~self.command_pinned[cmd_ids]]
         if cmd_ids.size:
             self.command[cmd_ids] = sample_commands(
-                self.rng, cmd_ids.size, self.cfg.commands, self.curriculum.scale
+                self.random.for_ids(cmd_ids), cmd_ids.size, self.cfg.commands, self.curriculum.scale
             )
         force_ids = self._force_timer.due()
         force_ids = force_ids[alive[force_ids] & ~self.force_pinned[force_ids]]
         if force_ids.size:
             self.force_base[force_ids] = sample_force(
-                self.rng, force_ids.size, self.cfg.disturbances.force_max
+                self.random.for_ids(force_ids), force_ids.size, self.cfg.disturbances.force_max
             )
         push_ids = self._push_timer.due()
         push_ids = push_ids[alive[push_ids]]
         if push_ids.size:
             self.backend.add_base_velocity(
-                push_ids, sample_push(self.rng, push_ids.size, self.cfg.disturbances.push_max)
+                push_ids,
+                sample_push(self.random.for_ids(push_ids), push_ids.size, self.cfg.disturbances.push_max),
             )
 
     def _finish_episodes(self, ids: np.ndarray) -> dict:
@@ -300,23 +310,28 @@ class Go1Env:
         n, cfg = ids.size, self.cfg
         qpos = np.tile(self.backend.model.key_qpos[0], (n, 1))
         qpos[:, 2] = cfg.reset_height
-        qpos[:, 3:7] = yaw_quat(self.rng.uniform(-np.pi, np.pi, size=n))
+        rng = self.random.for_ids(ids)
+        qpos[:, 3:7] = yaw_quat(rng.uniform(-np.pi, np.pi, size=n))
         noise = cfg.reset_joint_noise
-        qpos[:, self.backend.index.qpos_adr] = go1.Q_NOMINAL + self.rng.uniform(
+        qpos[:, self.backend.index.qpos_adr] = go1.Q_NOMINAL + rng.uniform(
             -noise, noise, size=(n, go1.NUM_JOINTS)
         )
         self.backend.reset(ids, qpos, np.zeros((n, self.backend.qvel.shape[1])))
 
         free = ids[~self.friction_pinned[ids]]
         if free.size:
-            mu = sample_friction(self.rng, free.size, cfg.disturbances.friction_range)
+            mu = sample_friction(self.random.for_ids(free), free.size, cfg.disturbances.friction_range)
             self.backend.set_friction(free, mu)
         free = ids[~self.force_pinned[ids]]
         self.force_base[free] = (
-            sample_force(self.rng, free.size, cfg.disturbances.force_max) if cfg.disturbances.forces else 0.0
+            sample_force(self.random.for_ids(free), free.size, cfg.disturbances.force_max)
+            if cfg.disturbances.forces
+            else 0.0
         )
         free = ids[~self.command_pinned[ids]]
-        self.command[free] = sample_commands(self.rng, free.size, cfg.commands, self.curriculum.scale)
+        self.command[free] = sample_commands(
+            self.random.for_ids(free), free.size, cfg.commands, self.curriculum.scale
+        )
         self._command_timer.restart(ids)
         self._force_timer.restart(ids)
 
@@ -340,7 +355,7 @@ class Go1Env:
             self.actions,
             self.command,
         )
-        obs = add_noise(true_obs, self._noise, self.rng).astype(np.float32)
+        obs = add_noise(true_obs, self._noise, self.random.for_ids(self._all)).astype(np.float32)
         targets = np.concatenate([lin_vel, self.force_base], axis=1).astype(np.float32)
         critic = np.concatenate([true_obs.astype(np.float32), targets], axis=1)
         history = self.history.push(obs, reset)

@@ -4,20 +4,22 @@ from __future__ import annotations
 
 import numpy as np
 
+from forceloco.env.random import RandomSource
 
-def sample_friction(rng: np.random.Generator, n: int, bounds: tuple[float, float]) -> np.ndarray:
+
+def sample_friction(rng: RandomSource, n: int, bounds: tuple[float, float]) -> np.ndarray:
     """Friction coefficients (n,) from U(bounds)."""
     return rng.uniform(bounds[0], bounds[1], size=n)
 
 
-def sample_force(rng: np.random.Generator, n: int, force_max: float) -> np.ndarray:
+def sample_force(rng: RandomSource, n: int, force_max: float) -> np.ndarray:
     """Base-frame forces (n, 3), N: magnitude U(0, force_max), direction uniform on S²."""
     direction = rng.standard_normal((n, 3))
     direction /= np.linalg.norm(direction, axis=1, keepdims=True)
     return direction * rng.uniform(0.0, force_max, size=(n, 1))
 
 
-def sample_push(rng: np.random.Generator, n: int, push_max: float) -> np.ndarray:
+def sample_push(rng: RandomSource, n: int, push_max: float) -> np.ndarray:
     """World-frame base velocity changes (n, 3), m/s: planar, magnitude U(0, push_max),
     uniformly random horizontal direction."""
     angle = rng.uniform(-np.pi, np.pi, size=n)
@@ -31,7 +33,7 @@ class Schedule:
     Each env has its own period (inf disables it) and phase, so events are staggered.
     """
 
-    def __init__(self, n: int, period_steps: float, rng: np.random.Generator, stagger: bool):
+    def __init__(self, n: int, period_steps: float, rng: RandomSource, stagger: bool):
         self.period = np.full(n, float(period_steps))
         self.remaining = self.period.copy()
         if stagger and np.isfinite(period_steps):

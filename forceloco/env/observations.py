@@ -6,6 +6,7 @@ import numpy as np
 
 from forceloco.env import layout
 from forceloco.env.config import NoiseConfig
+from forceloco.env.random import RandomSource
 from forceloco.robot import go1
 
 
@@ -31,7 +32,7 @@ def noise_half_widths(cfg: NoiseConfig) -> np.ndarray:
     return widths if cfg.enabled else np.zeros_like(widths)
 
 
-def add_noise(obs: np.ndarray, half_widths: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+def add_noise(obs: np.ndarray, half_widths: np.ndarray, rng: RandomSource) -> np.ndarray:
     """obs + U(−w, w) per coordinate."""
     if not half_widths.any():
         return obs.copy()

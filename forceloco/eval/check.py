@@ -32,32 +32,38 @@ def force_conditions() -> np.ndarray:
 def walking(controller: Controller, robots: int, seconds: float, seed: int) -> dict:
     env = forceloco.make_env(robots, seed=seed, mode="eval")
     env.reset()
-    rec = rollout.run(env, controller, round(seconds / env.dt), progress=True)
-    e_vel = metrics.pooled_score([metrics.d_vel(rec.command, rec.lin_vel, rec.ang_vel[..., 2])])
-    still = np.zeros_like(rec.lin_vel)
-    e_still = metrics.pooled_score([metrics.d_vel(rec.command, still, still[..., 2])])
-    return {"e_vel": e_vel, "e_vel_standing_still": e_still, "falls": int(rec.terminated.sum())}
+    commands = []
+
+    def record_command(t: int, env) -> None:
+        commands.append(env.command.copy())
+
+    res = rollout.run(env, controller, round(seconds / env.dt), schedule=record_command, progress=True)
+    e_vel = metrics.pooled_score([res.d_vel[:, 0]])
+    # the same commands with zero velocity: a robot that stands still
+    cmd = np.stack(commands)
+    still = np.sqrt(np.sum(cmd**2, axis=2).mean(axis=1) / 3.0)
+    return {
+        "e_vel": e_vel,
+        "e_vel_standing_still": metrics.pooled_score([still]),
+        "falls": int(res.fell.sum()),
+    }
 
 
 def force(controller: Controller, robots: int, seconds: float, seed: int) -> dict:
     conditions = force_conditions()
-    n = len(conditions) * robots
-    env = forceloco.make_env(n, seed=seed, mode="eval")
+    env = forceloco.make_env(len(conditions) * robots, seed=seed, mode="eval")
     env.reset()
-    index = np.repeat(np.arange(len(conditions)), robots)  # condition per env
-    env.set_force(conditions[index])
+    env.set_force(np.repeat(conditions, robots, axis=0))
     env.set_command(np.zeros(3))
-    rec = rollout.run(env, controller, round(seconds / env.dt), progress=True)
-    if rec.estimate is None:
+    res = rollout.run(env, controller, round(seconds / env.dt), len(conditions), progress=True)
+    if np.isnan(res.d_force).all():
         return {"force_rmse_n": None, "note": f"variant {controller.variant!r} has no force estimate"}
-    after = rec.time > SETTLE_S
+    after = res.time > SETTLE_S
     per_condition = {}
     for c, f in enumerate(conditions):
-        ids = index == c
-        d = metrics.d_force(rec.estimate[after][:, ids, 3:], rec.force[after][:, ids])
         label = f"{'+' if f.sum() > 0 else '-'}{'xyz'[int(np.argmax(np.abs(f)))]}"
-        per_condition[label] = float(d.mean())
-    return {"force_rmse_n": per_condition, "falls": int(rec.terminated.sum())}
+        per_condition[label] = float(res.d_force[after, c].mean())
+    return {"force_rmse_n": per_condition, "falls": int(res.fell.sum())}
 
 
 def check(

@@ -72,3 +72,126 @@ def training_curves(runs: dict[str, Path], out: Path, title: str = "") -> Path:
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, out: Path) -> Path:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    _plt().close(fig)
+    return out
+
+
+def force_sweep_figure(result: dict, out: Path) -> Path:
+    """Fig. 3: temporal mean ± std of d_force per condition, one panel per base axis."""
+    plt = _plt()
+    series = result["series"]
+    force = np.asarray(series["force_n"])
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.4), sharey=True)
+    methods = [m for m in series if m != "force_n"]
+    for k, ax in enumerate(axes):
+        for i, m in enumerate(methods):
+            mean = np.asarray(series[m]["mean"])[k * force.size : (k + 1) * force.size]
+            std = np.asarray(series[m]["std"])[k * force.size : (k + 1) * force.size]
+            style = "--" if "reference" in m else "-"
+            ax.plot(force, mean, style, color=f"C{i}", marker="o", markersize=3, label=m)
+            ax.fill_between(force, mean - std, mean + std, color=f"C{i}", alpha=0.2)
+        ax.set_title(f"force along base {'xyz'[k]}")
+        ax.set_xlabel("applied force (N)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("componentwise RMSE d_force (N)")
+    axes[0].legend(fontsize=8)
+    return _save(fig, out)
+
+
+def tracking_figure(result: dict, out: Path) -> Path:
+    """Fig. 8: temporal means of d_vel and d_ori under x-axis forces, per method."""
+    plt = _plt()
+    series = result["series"]
+    force = np.asarray(series["force_n"])
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
+    for i, (m, curves) in enumerate((k, v) for k, v in series.items() if k != "force_n"):
+        for ax, metric in zip(axes, ("vel", "ori"), strict=True):
+            ax.plot(force, curves[metric], marker="o", markersize=3, color=f"C{i}", label=m)
+    for ax, name in zip(axes, ("velocity tracking error d_vel", "orientation error d_ori"), strict=True):
+        ax.set_title(name)
+        ax.set_xlabel("force along base x (N)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    return _save(fig, out)
+
+
+def timeline_figure(result: dict, out: Path, title: str, reference=None) -> Path:
+    """Figs. 4, 5, 9: left planar velocity and yaw rate, right applied vs estimated force."""
+    plt = _plt()
+    methods = [m for m, v in result["series"].items() if isinstance(v, dict) and "time_s" in v]
+    fig, axes = plt.subplots(len(methods), 2, figsize=(11, 2.8 * len(methods)), squeeze=False)
+    for row, m in zip(axes, methods, strict=True):
+        tr = result["series"][m]
+        t = np.asarray(tr["time_s"])
+        vel = np.asarray(tr["lin_vel"])
+        row[0].plot(t, vel[:, 0], label="v_x (m/s)")
+        row[0].plot(t, vel[:, 1], label="v_y (m/s)")
+        row[0].plot(t, tr["yaw_rate"], label="ω_z (rad/s)")
+        row[0].set_title(f"{m}: base motion")
+        force, est = np.asarray(tr["force"]), np.asarray(tr["estimate"], dtype=float)
+        contact = np.asarray(tr["contact_estimate"], dtype=float)
+        for k in range(3):
+            row[1].plot(t, force[:, k], color=f"C{k}", linewidth=2.2, alpha=0.35, label=f"applied {'xyz'[k]}")
+            if not np.isnan(est).all():
+                row[1].plot(t, est[:, k], color=f"C{k}", label=f"estimate {'xyz'[k]}")
+            row[1].plot(t, contact[:, k], color=f"C{k}", linestyle=":", linewidth=0.9)
+        if reference is not None:
+            row[1].axhline(reference, color="k", linewidth=0.8, linestyle="--")
+        row[1].set_title(f"{m}: force, base frame (N); dotted: contact-force reference")
+        for ax in row:
+            ax.set_xlabel("time (s)")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7, ncol=2)
+    fig.suptitle(title)
+    return _save(fig, out)
+
+
+def payload_walk_figure(result: dict, out: Path) -> Path:
+    """Fig. 6: base height and pitch with the 8.5 kg payload, per method."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.4))
+    for i, (m, tr) in enumerate((k, v) for k, v in result["series"].items() if isinstance(v, dict)):
+        axes[0].plot(tr["time_s"], np.asarray(tr["height"]) * 100, color=f"C{i}", label=m)
+        axes[1].plot(tr["time_s"], tr["pitch_deg"], color=f"C{i}", label=m)
+    for ax, name in zip(axes, ("base height (cm)", "pitch (deg, + nose down)"), strict=True):
+        for t in (4.0, 8.0):
+            ax.axvline(t, color="k", linewidth=0.6, linestyle=":")
+        ax.set_title(name + ": stand | forward 0.5 m/s | backward")
+        ax.set_xlabel("time (s)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    return _save(fig, out)
+
+
+def survival_figure(result: dict, out: Path) -> Path:
+    """Table IV as bars: survival rate per method and force case."""
+    plt = _plt()
+    summary = result["summary"]
+    cases = ["x", "y", "z", "mean"]
+    fig, ax = plt.subplots(figsize=(7, 3.4))
+    width = 0.8 / max(1, len(summary))
+    for i, (m, rates) in enumerate(summary.items()):
+        x = np.arange(len(cases)) + i * width
+        ax.bar(x, [100 * rates[c] for c in cases], width, label=m, color=f"C{i}")
+    ax.set_xticks(np.arange(len(cases)) + 0.4 - width / 2)
+    ax.set_xticklabels(["80 N x", "60 N y", "80 N z", "mean"])
+    ax.set_ylabel("survival (%)")
+    ax.set_ylim(0, 105)
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend(fontsize=8)
+    return _save(fig, out)

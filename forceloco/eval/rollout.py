@@ -1,56 +1,121 @@
-"""One batched evaluation rollout that records what the metrics need, per step and robot."""
+"""Batched evaluation rollouts: C conditions × R robots in one env, metrics computed online.
+
+Envs are grouped by condition: env i belongs to condition i // R. Per step and condition the
+rollout keeps the §IV-C errors (d_vel, d_ori, d_force) and robot-mean traces, so memory stays
+O(T·C) whatever the robot count (the paper's 4096 robots per condition fit).
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from tqdm import tqdm
 
 from forceloco.env import Go1Env, layout
+from forceloco.env.spatial import quat_to_rotmat, to_base
 from forceloco.eval.controller import Controller
+
+GRAVITY = np.array([0.0, 0.0, -9.81])
 
 
 @dataclass
-class Record:
-    """(T, N, ·) arrays; velocities and forces in the base frame."""
+class Rollout:
+    """(T, C) errors and (T, C, ·) robot-mean traces; velocities and forces in the base frame."""
 
-    command: np.ndarray  # (T, N, 3) command the controller acted on
-    lin_vel: np.ndarray  # (T, N, 3) m/s after the step
-    ang_vel: np.ndarray  # (T, N, 3) rad/s
-    gravity: np.ndarray  # (T, N, 3) projected gravity
-    force: np.ndarray  # (T, N, 3) N, applied
-    estimate: np.ndarray | None  # (T, N, 6) [v̂; ξ̂] the controller read out at that step
-    terminated: np.ndarray  # (T, N) bool: fall or overturn (then reset)
-    height: np.ndarray  # (T, N) m, base height after the step
+    robots: int
+    d_vel: np.ndarray
+    d_ori: np.ndarray
+    d_force: np.ndarray  # NaN where the controller has no force estimate
+    d_force_contact: np.ndarray  # the model-free quasi-static estimate from foot contact forces
+    traces: dict[str, np.ndarray] = field(default_factory=dict)
+    fell: np.ndarray | None = None  # (C, R) bool: robot fell or overturned at least once
 
     @property
     def time(self) -> np.ndarray:
-        return np.arange(1, self.command.shape[0] + 1) * 0.02
+        return np.arange(1, self.d_vel.shape[0] + 1) * 0.02
 
 
-def run(env: Go1Env, controller: Controller, steps: int, progress: bool = False) -> Record:
-    """Step `env` with `controller` for `steps` control steps (env must be reset and pinned)."""
-    obs = env.observation
+def contact_force_estimate(env: Go1Env) -> np.ndarray:
+    """Model-free quasi-static estimate (N, 3), N, base frame: ξ̂ = −Σ f_feet − m g.
+
+    The simulator's foot contact forces stand in for a foot-force sensor."""
+    mass = env.backend.model.body_subtreemass[env.backend.index.base_body]
+    rot = quat_to_rotmat(env.backend.qpos[:, 3:7])
+    world = -env.foot_contact_forces().sum(axis=1) - mass * GRAVITY
+    return to_base(rot, world)
+
+
+def _group_mean(x: np.ndarray, conditions: int) -> np.ndarray:
+    return x.reshape(conditions, -1, *x.shape[1:]).mean(axis=1)
+
+
+def _pitch(gravity: np.ndarray) -> np.ndarray:
+    """Base pitch (N,), rad, about the base y-axis (right hand: positive is nose down), from
+    projected gravity: g_x = sin(pitch)."""
+    return np.arcsin(np.clip(gravity[:, 0], -1.0, 1.0))
+
+
+def run(
+    env: Go1Env,
+    controller: Controller,
+    steps: int,
+    conditions: int = 1,
+    schedule=None,
+    progress: bool = False,
+) -> Rollout:
+    """Step the reset, pinned `env` (N = C·R robots) with `controller` for `steps` steps.
+
+    `schedule(t, env)`, if given, is called before step t (e.g. to switch forces on at 1 s).
+    """
     n = env.num_envs
-    rec = {k: np.zeros((steps, n, 3)) for k in ("command", "lin_vel", "ang_vel", "gravity", "force")}
-    estimates = None
-    terminated = np.zeros((steps, n), dtype=bool)
-    height = np.zeros((steps, n))
-    cmd = layout.POLICY.slice("command")
+    if n % conditions:
+        raise ValueError(f"{n} envs do not split into {conditions} equal conditions")
+    robots = n // conditions
+    obs = env.observation
+    shape = (steps, conditions)
+    out = {k: np.full(shape, np.nan) for k in ("d_vel", "d_ori", "d_force", "d_force_contact")}
+    names = ("lin_vel", "ang_vel", "force", "estimate", "contact_estimate")
+    traces = {k: np.full((steps, conditions, 3), np.nan) for k in names}
+    traces["height"] = np.zeros(shape)
+    traces["pitch"] = np.zeros(shape)
+    fell = np.zeros(n, dtype=bool)
+    cmd_slice = layout.POLICY.slice("command")
     for t in tqdm(range(steps), disable=not progress, unit="step", leave=False):
-        actions, est = controller(obs)
-        if est is not None:
-            if estimates is None:
-                estimates = np.zeros((steps, n, 6))
-            estimates[t] = est
-        rec["command"][t] = obs["critic"][:, cmd]
-        rec["force"][t] = env.applied_force()
+        if schedule is not None:
+            schedule(t, env)
+            obs = env.observation
+        actions, estimates = controller(obs)
+        command = obs["critic"][:, cmd_slice].astype(float)
+        force = env.applied_force()
         obs, _, _, info = env.step(actions)
-        critic = obs["critic"]
-        rec["lin_vel"][t] = critic[:, layout.CRITIC.slice("lin_vel")]
-        rec["ang_vel"][t] = critic[:, layout.CRITIC.slice("ang_vel")]
-        rec["gravity"][t] = critic[:, layout.CRITIC.slice("gravity")]
-        height[t] = env.backend.qpos[:, 2]
-        terminated[t] = info["terminated"]
-    return Record(estimate=estimates, terminated=terminated, height=height, **rec)
+        critic = obs["critic"].astype(float)
+        lin_vel = critic[:, layout.CRITIC.slice("lin_vel")]
+        ang_vel = critic[:, layout.CRITIC.slice("ang_vel")]
+        gravity = critic[:, layout.CRITIC.slice("gravity")]
+        contact = contact_force_estimate(env)
+
+        vel_err = (
+            np.sum((command[:, :2] - lin_vel[:, :2]) ** 2, axis=1) + (command[:, 2] - ang_vel[:, 2]) ** 2
+        )
+        out["d_vel"][t] = np.sqrt(_group_mean(vel_err, conditions) / 3.0)
+        out["d_ori"][t] = np.sqrt(_group_mean(np.sum(gravity[:, :2] ** 2, axis=1), conditions))
+        contact_err = np.sum((contact - force) ** 2, axis=1)
+        out["d_force_contact"][t] = np.sqrt(_group_mean(contact_err, conditions) / 3.0)
+        if estimates is not None:
+            err = np.sum((estimates[:, 3:] - force) ** 2, axis=1)
+            out["d_force"][t] = np.sqrt(_group_mean(err, conditions) / 3.0)
+            traces["estimate"][t] = _group_mean(estimates[:, 3:], conditions)
+        traces["lin_vel"][t] = _group_mean(lin_vel, conditions)
+        traces["ang_vel"][t] = _group_mean(ang_vel, conditions)
+        traces["force"][t] = _group_mean(force, conditions)
+        traces["contact_estimate"][t] = _group_mean(contact, conditions)
+        traces["height"][t] = _group_mean(env.backend.qpos[:, 2].copy(), conditions)
+        traces["pitch"][t] = _group_mean(_pitch(gravity), conditions)
+        fell |= info["terminated"]
+    return Rollout(
+        robots=robots,
+        traces=traces,
+        fell=fell.reshape(conditions, robots),
+        **out,
+    )

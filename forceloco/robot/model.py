@@ -172,16 +172,16 @@ def build_spec(visual: bool = False) -> mujoco.MjSpec:
 @functools.cache
 def physics_model() -> mujoco.MjModel:
     """Compiled training model (meshes stripped); cached, do not mutate: copy it."""
-    return _reorder_home(build_spec(visual=False).compile())
+    return with_home_pose(build_spec(visual=False).compile())
 
 
 @functools.cache
 def render_model() -> mujoco.MjModel:
     """Compiled rendering model: the physics model plus visual meshes; same qpos layout."""
-    return _reorder_home(build_spec(visual=True).compile())
+    return with_home_pose(build_spec(visual=True).compile())
 
 
-def _reorder_home(model: mujoco.MjModel) -> mujoco.MjModel:
+def with_home_pose(model: mujoco.MjModel) -> mujoco.MjModel:
     """Write the home keyframe's joint angles at the canonical joints' qpos addresses."""
     index = model_index(model)
     qpos = model.key_qpos[0].copy()

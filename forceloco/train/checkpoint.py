@@ -75,9 +75,19 @@ def load(path: Path, variant: str | None = None) -> dict[str, Any]:
     return ckpt
 
 
+def slim(src: Path, dst: Path) -> Path:
+    """Copy a checkpoint without optimizer and RNG state (for shipping; not resumable)."""
+    ckpt = load(src)
+    ckpt.update(optimizer=None, rng=None, slim=True)
+    torch.save(ckpt, dst)
+    return dst
+
+
 def latest(run_dir: Path) -> Path:
     """The checkpoint with the highest iteration in a run folder."""
     found = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+    if not found and (run_dir / "model.pt").is_file():
+        return run_dir / "model.pt"  # a shipped checkpoint folder
     if not found:
         raise CheckpointError(f"no model_<iter>.pt in {run_dir}; is it a forceloco run folder?")
     return found[-1]

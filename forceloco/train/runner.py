@@ -69,7 +69,7 @@ class Runner:
                 "learning_rate": self.ppo.learning_rate,
                 "curriculum": self.env.curriculum.state_dict(),
                 "rng": {
-                    "env": self.env.rng.bit_generator.state,
+                    "env": self.env.random.state(),
                     "torch": torch.get_rng_state(),
                     "ppo": self.ppo.generator.get_state(),
                 },
@@ -78,11 +78,16 @@ class Runner:
         return path
 
     def restore(self, ckpt: dict) -> None:
+        if ckpt.get("slim"):
+            raise checkpoint.CheckpointError(
+                "this is a slim (inference-only) checkpoint without optimizer and RNG state; "
+                "resume from the run folder's model_<iter>.pt instead"
+            )
         self.policy.load_state_dict(ckpt["model"])
         self.ppo.optimizer.load_state_dict(ckpt["optimizer"])
         self.ppo.learning_rate = ckpt["learning_rate"]
         self.env.curriculum.load_state_dict(ckpt["curriculum"])
-        self.env.rng.bit_generator.state = ckpt["rng"]["env"]
+        self.env.random.set_state(ckpt["rng"]["env"])
         torch.set_rng_state(ckpt["rng"]["torch"])
         self.ppo.generator.set_state(ckpt["rng"]["ppo"])
         self.iteration = ckpt["iteration"]

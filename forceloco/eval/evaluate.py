@@ -1,0 +1,107 @@
+"""`forceloco evaluate`: run protocols for several checkpoints, write CSV/JSON, figures, report."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import os
+from pathlib import Path
+
+from tqdm import tqdm
+
+from forceloco.eval import figures, protocols, report
+from forceloco.eval.controller import Controller
+from forceloco.nets.context import VARIANTS
+from forceloco.train import checkpoint
+
+ORDER = ("force", "tracking", "survival", "transient", "payload", "pulls", "payload-walk")
+
+
+def parse_checkpoints(specs: list[str]) -> dict[str, Path]:
+    """'ours=PATH' items into {method: path}; the method must be a variant name."""
+    out = {}
+    for spec in specs:
+        if "=" not in spec:
+            raise ValueError(f"--checkpoint {spec!r}: write METHOD=PATH, e.g. ours=checkpoints/ours")
+        method, path = spec.split("=", 1)
+        if method not in VARIANTS:
+            raise ValueError(f"--checkpoint {spec!r}: method must be one of {', '.join(VARIANTS)}")
+        out[method] = Path(path)
+    return out
+
+
+def _write_json(path: Path, data: dict) -> None:
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(data, indent=1) + "\n")
+    os.replace(tmp, path)
+
+
+def _budget(path: Path) -> dict[str, str]:
+    ckpt = checkpoint.load(path)
+    cfg = ckpt["config"]
+    return {
+        "checkpoint": str(path),
+        "budget": f"{cfg['preset']} preset, {cfg['num_envs']} envs × {cfg['steps_per_env']} steps × "
+        f"{ckpt['iteration']} iterations (paper: 4096 × 24 × 2000)",
+    }
+
+
+def _run_folder(path: Path) -> Path | None:
+    folder = path if path.is_dir() else path.parent
+    return folder if (folder / "metrics.csv").is_file() else None
+
+
+def evaluate(
+    checkpoints: dict[str, Path],
+    protocol_names: list[str],
+    settings: protocols.Settings,
+    out: Path,
+    resume: bool = False,
+) -> dict[str, dict]:
+    """Run each protocol (skipping finished ones with `resume`), then write every output."""
+    if not checkpoints:
+        raise ValueError("give at least one --checkpoint METHOD=PATH")
+    controllers = {m: Controller.load(p, variant=m) for m, p in checkpoints.items()}
+    out.mkdir(parents=True, exist_ok=True)
+    names = [n for n in ORDER if n in protocol_names]
+    results: dict[str, dict] = {}
+    for name in tqdm(names, desc="protocols", unit="protocol", disable=not settings.progress):
+        path = out / f"{name.replace('-', '_')}.json"
+        if resume and path.is_file():
+            results[name] = json.loads(path.read_text())
+            continue
+        results[name] = protocols.PROTOCOLS[name](controllers, settings)
+        _write_json(path, results[name])  # partial results survive an interrupted run
+    write_outputs(results, checkpoints, settings, out)
+    return results
+
+
+def write_outputs(results: dict, checkpoints: dict[str, Path], settings: protocols.Settings, out: Path):
+    rows = [row for name in ORDER if name in results for row in results[name]["rows"]]
+    with (out / "metrics.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=["protocol", "method", "condition", "metric", "value", "std"])
+        writer.writeheader()
+        writer.writerows(rows)
+    _write_json(out / "metrics.json", {n: r["summary"] for n, r in results.items()})
+    makers = {
+        "force": lambda r: figures.force_sweep_figure(r, out / "fig3_force_sweep.png"),
+        "payload": lambda r: figures.timeline_figure(
+            r, out / "fig4_payload.png", "5 kg payload, 2–6 s", protocols.PAYLOAD_FORCE
+        ),
+        "pulls": lambda r: figures.timeline_figure(r, out / "fig5_pulls.png", "pulls: −41 N x, then −45 N y"),
+        "payload-walk": lambda r: figures.payload_walk_figure(r, out / "fig6_payload_walk.png"),
+        "tracking": lambda r: figures.tracking_figure(r, out / "fig8_tracking_sweep.png"),
+        "transient": lambda r: figures.timeline_figure(
+            r, out / "fig9_transient.png", f"force {protocols.TRANSIENT_FORCE.tolist()} N from t = 1 s"
+        ),
+        "survival": lambda r: figures.survival_figure(r, out / "table4_survival.png"),
+    }
+    for name, result in results.items():
+        makers[name](result)
+    runs = {m: f for m, p in checkpoints.items() if (f := _run_folder(p)) is not None}
+    if runs:
+        figures.training_curves(runs, out / "fig7_training.png", "training curves")
+    budget = {m: _budget(p) for m, p in checkpoints.items()}
+    text = report.render(results, budget, {**dataclasses.asdict(settings), "out": str(out)})
+    (out / "report.md").write_text(text)

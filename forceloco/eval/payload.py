@@ -1,0 +1,39 @@
+"""A Go1 physics model with a payload body welded beneath the torso (the Fig. 6 trial)."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from forceloco.robot.model import build_spec, with_home_pose
+
+PAYLOAD_MASS = 8.5  # kg, ≈ 70 % of the robot (§IV-C)
+PAYLOAD_SIZE = (0.10, 0.06, 0.025)  # m, box half-sizes
+PAYLOAD_OFFSET = (0.0, 0.0, -0.085)  # m, below the trunk origin (trunk box half-height 0.057)
+
+
+def payload_model(mass: float = PAYLOAD_MASS) -> mujoco.MjModel:
+    """The training model plus a rigid box of `mass` kg fixed under the trunk: real mass and
+    inertia, no collision geometry (it rides between the legs)."""
+    spec = build_spec(visual=False)
+    trunk = spec.body("trunk")
+    body = trunk.add_body()
+    body.name = "payload"
+    body.pos = list(PAYLOAD_OFFSET)
+    sx, sy, sz = (2 * s for s in PAYLOAD_SIZE)
+    body.mass = mass
+    body.inertia = [mass / 12 * (sy**2 + sz**2), mass / 12 * (sx**2 + sz**2), mass / 12 * (sx**2 + sy**2)]
+    body.explicitinertial = True
+    geom = body.add_geom()
+    geom.type = mujoco.mjtGeom.mjGEOM_BOX
+    geom.size = list(PAYLOAD_SIZE)
+    geom.contype = geom.conaffinity = 0
+    geom.mass = 0.0
+    geom.rgba = [0.8, 0.5, 0.1, 1.0]
+    model = spec.compile()
+    return with_home_pose(model)
+
+
+def payload_weight(mass: float = PAYLOAD_MASS) -> np.ndarray:
+    """The payload's weight (3,), N, world frame."""
+    return np.array([0.0, 0.0, -9.81 * mass])

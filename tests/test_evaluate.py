@@ -1,0 +1,81 @@
+"""End-to-end evaluation on smoke checkpoints, and sweep batching equivalence."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from forceloco import cli
+from forceloco.eval import protocols
+from forceloco.eval.controller import Controller
+from forceloco.eval.evaluate import ORDER, evaluate, parse_checkpoints
+from forceloco.train.config import preset_config
+from forceloco.train.runner import train
+
+FIGURES = [
+    "fig3_force_sweep.png",
+    "fig4_payload.png",
+    "fig5_pulls.png",
+    "fig6_payload_walk.png",
+    "fig7_training.png",
+    "fig8_tracking_sweep.png",
+    "fig9_transient.png",
+    "table4_survival.png",
+]
+
+
+@pytest.fixture(scope="module")
+def smoke_checkpoints(tmp_path_factory):
+    root = tmp_path_factory.mktemp("ckpt")
+    return {v: train(preset_config("smoke", variant=v), root / v, progress=False) for v in ("ours", "dr")}
+
+
+def test_evaluate_all_writes_every_file(smoke_checkpoints, tmp_path):
+    out = tmp_path / "eval"
+    settings = protocols.Settings(robots=2, survival_robots=2, seconds=1.0, progress=False)
+    results = evaluate({m: p.parent for m, p in smoke_checkpoints.items()}, list(ORDER), settings, out)
+    assert set(results) == set(ORDER)
+    for name in [*FIGURES, "metrics.csv", "metrics.json", "report.md"]:
+        assert (out / name).is_file(), name
+    rows = list(csv.DictReader((out / "metrics.csv").open()))
+    assert {r["protocol"] for r in rows} == set(ORDER)
+    forces = [r for r in rows if r["protocol"] == "force"]
+    assert {r["method"] for r in forces} == {"ours", "contact-force reference"}
+    assert len(forces) == 2 * 63
+    report = (out / "report.md").read_text()
+    assert "Table IV" in report and "paper" in report and "2 (paper: 4096)" in report
+    summary = json.loads((out / "metrics.json").read_text())
+    assert "reduction_vel_vs_dr" in summary["tracking"]["ours"]
+
+    # --resume keeps finished protocols (their files are not rewritten)
+    stamp = (out / "force.json").stat().st_mtime_ns
+    evaluate({m: p.parent for m, p in smoke_checkpoints.items()}, ["force"], settings, out, resume=True)
+    assert (out / "force.json").stat().st_mtime_ns == stamp
+
+
+def test_batched_sweep_matches_single_condition(smoke_checkpoints):
+    """A condition inside the 63-condition batch gives the numbers it gives alone (same seed)."""
+    ctl = Controller.load(smoke_checkpoints["ours"])
+    s = protocols.Settings(robots=1, seconds=0.5, progress=False)
+    conditions = protocols.sweep_conditions("xyz")
+    full = protocols._sweep(ctl, conditions, s)
+    k = 30  # y-axis, −50 + 5·(30 − 21) = −5 N
+    alone = protocols._sweep(ctl, conditions[k : k + 1], s)
+    np.testing.assert_allclose(full.d_force[:, k], alone.d_force[:, 0], rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(full.d_vel[:, k], alone.d_vel[:, 0], rtol=1e-5, atol=1e-6)
+
+
+def test_bad_input_is_one_clear_line(smoke_checkpoints, capsys):
+    with pytest.raises(ValueError, match="METHOD=PATH"):
+        parse_checkpoints(["checkpoints/ours"])
+    with pytest.raises(ValueError, match="must be one of"):
+        parse_checkpoints(["fancy=x"])
+    with pytest.raises(ValueError, match="at least 1"):
+        protocols.Settings(robots=0)
+    with pytest.raises(SystemExit):
+        cli.main(["evaluate", "--checkpoint", f"dr={smoke_checkpoints['ours']}", "--out", "/tmp/x"])
+    assert "'ours' checkpoint, but 'dr'" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        cli.main(["evaluate", "--checkpoint", "ours=/nonexistent", "--out", "/tmp/x"])
+    assert "not found" in capsys.readouterr().err
