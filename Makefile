@@ -21,8 +21,8 @@ demo: setup
 	$(BIN)/forceloco play --policy random --seconds 5 --video out/demo.mp4 --png out/demo.png
 
 lint: setup
-	$(BIN)/ruff check forceloco tests benchmarks
-	$(BIN)/ruff format --check forceloco tests benchmarks
+	$(BIN)/ruff check forceloco tests benchmarks scripts
+	$(BIN)/ruff format --check forceloco tests benchmarks scripts
 
 test: lint
 	$(BIN)/python -m pytest -q
