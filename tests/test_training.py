@@ -65,3 +65,17 @@ def test_every_variant_trains(tmp_path, variant):
     last = train(preset_config("smoke", variant=variant), tmp_path / variant, progress=False)
     ctl = Controller.load(last, variant=variant)
     assert ctl.variant == variant
+
+
+def test_slim_checkpoint_loads_for_inference_but_not_for_resume(ours_run, tmp_path):
+    from forceloco.train.runner import Runner
+
+    shipped = tmp_path / "ship"
+    shipped.mkdir()
+    checkpoint.slim(checkpoint.latest(ours_run), shipped / "model.pt")
+    assert Controller.load(shipped).variant == "ours"  # a folder with model.pt loads too
+    ckpt = checkpoint.load(shipped)
+    assert ckpt["optimizer"] is None and ckpt["slim"]
+    runner = Runner(preset_config("smoke"), tmp_path / "r")
+    with pytest.raises(checkpoint.CheckpointError, match="slim"):
+        runner.restore(ckpt)

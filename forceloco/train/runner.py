@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -87,7 +88,15 @@ class Runner:
         self.ppo.optimizer.load_state_dict(ckpt["optimizer"])
         self.ppo.learning_rate = ckpt["learning_rate"]
         self.env.curriculum.load_state_dict(ckpt["curriculum"])
-        self.env.random.set_state(ckpt["rng"]["env"])
+        env_state = ckpt["rng"]["env"]
+        if isinstance(env_state, dict) and "count" in env_state:
+            self.env.random.set_state(env_state)
+        else:  # written before the per-env counter RNG (forceloco 0.1.0 at 8cd71d7)
+            warnings.warn(
+                "the checkpoint's env RNG state predates per-env streams; env draws restart "
+                "from the run's seed (training state is otherwise fully restored)",
+                stacklevel=2,
+            )
         torch.set_rng_state(ckpt["rng"]["torch"])
         self.ppo.generator.set_state(ckpt["rng"]["ppo"])
         self.iteration = ckpt["iteration"]
