@@ -18,7 +18,8 @@ sysdeps:
 setup: sysdeps $(VENV)/.installed
 
 demo: setup
-	$(BIN)/forceloco play --policy random --seconds 5 --video out/demo.mp4 --png out/demo.png
+	$(BIN)/forceloco play --policy checkpoints/ours --seconds 10 --video out/demo.mp4 --png out/demo.png
+	$(BIN)/forceloco check checkpoints/ours --json out/check.json
 
 lint: setup
 	$(BIN)/ruff check forceloco tests benchmarks scripts

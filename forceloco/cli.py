@@ -140,7 +140,11 @@ Protocol = Literal["force", "tracking", "survival", "transient", "payload", "pul
 
 
 def evaluate(
-    checkpoint: Annotated[list[str], tyro.conf.arg(help="METHOD=PATH, method one of ours, dr, ia, oracle")],
+    checkpoint: Annotated[
+        list[str],
+        tyro.conf.UseAppendAction,
+        tyro.conf.arg(help="METHOD=PATH (repeat the flag), method one of ours, dr, ia, oracle"),
+    ],
     protocol: list[Protocol] = ["all"],  # noqa: B006 (tyro reads the default)
     robots: int = 8,
     survival_robots: int = 32,

@@ -66,6 +66,14 @@ def test_batched_sweep_matches_single_condition(smoke_checkpoints):
     np.testing.assert_allclose(full.d_vel[:, k], alone.d_vel[:, 0], rtol=1e-5, atol=1e-6)
 
 
+def test_cli_takes_repeated_checkpoint_flags(smoke_checkpoints, tmp_path):
+    out = tmp_path / "cli"
+    ours, dr = smoke_checkpoints["ours"], smoke_checkpoints["dr"]
+    args = ["evaluate", "--checkpoint", f"ours={ours}", "--checkpoint", f"dr={dr}", "--protocol", "survival"]
+    cli.main([*args, "--survival-robots", "1", "--seconds", "0.2", "--out", str(out), "--no-progress"])
+    assert set(json.loads((out / "metrics.json").read_text())["survival"]) == {"ours", "dr"}
+
+
 def test_bad_input_is_one_clear_line(smoke_checkpoints, capsys):
     with pytest.raises(ValueError, match="METHOD=PATH"):
         parse_checkpoints(["checkpoints/ours"])

@@ -80,7 +80,8 @@ def test_update_starts_where_the_rollout_was(variant, bf16):
     dist = policy.distribution(mean.float())
     log_prob = dist.log_prob(out["actions"]).sum(-1)
     assert torch.allclose(log_prob, out["log_prob"], atol=1e-5)
-    assert float(ppo.gaussian_kl(out["mean"], policy.std, mean.float(), policy.std)) < 1e-9
+    with torch.no_grad():
+        assert float(ppo.gaussian_kl(out["mean"], policy.std, mean.float(), policy.std)) < 1e-9
 
 
 def test_ppo_loss_reaches_the_estimator():
