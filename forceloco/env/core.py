@@ -13,7 +13,7 @@ from forceloco.env.config import EnvConfig
 from forceloco.env.disturbances import Schedule, sample_force, sample_friction, sample_push
 from forceloco.env.observations import History, add_noise, noise_half_widths, policy_obs
 from forceloco.env.random import EnvRandom
-from forceloco.env.rewards import RewardFunction
+from forceloco.env.rewards import RewardFunction, tracking_lin_vel
 from forceloco.env.snapshot import Snapshot
 from forceloco.env.spatial import (
     projected_gravity,
@@ -130,10 +130,8 @@ class Go1Env:
         reward, terms = self.rewards(snap)
         for name, value in terms.items():
             self.episode_sums[name] += value
-        self.tracking_sum += np.exp(
-            -self.cfg.reward_params.tracking_sharpness
-            * np.sum((snap.command[:, :2] - snap.base_lin_vel[:, :2]) ** 2, axis=1)
-        )
+        # the curriculum reads the unweighted term, whatever its weight in the reward
+        self.tracking_sum += tracking_lin_vel(snap, self.cfg.reward_params, None)
         base_force = self.backend.body_contact_force(self.backend.index.termination_bodies)
         terminated = (
             fallen(base_force, self.cfg.fall_contact_force)

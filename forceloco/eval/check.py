@@ -41,7 +41,7 @@ def walking(controller: Controller, robots: int, seconds: float, seed: int) -> d
     e_vel = metrics.pooled_score([res.d_vel[:, 0]])
     # the same commands with zero velocity: a robot that stands still
     cmd = np.stack(commands)
-    still = np.sqrt(np.sum(cmd**2, axis=2).mean(axis=1) / 3.0)
+    still = metrics.d_vel(cmd, np.zeros_like(cmd), np.zeros(cmd.shape[:2]))
     return {
         "e_vel": e_vel,
         "e_vel_standing_still": metrics.pooled_score([still]),

@@ -14,6 +14,7 @@ from tqdm import tqdm
 
 from forceloco.env import Go1Env, layout
 from forceloco.env.spatial import quat_to_rotmat, to_base
+from forceloco.eval import metrics
 from forceloco.eval.controller import Controller
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
@@ -81,6 +82,11 @@ def run(
     traces["pitch"] = np.zeros(shape)
     fell = np.zeros(n, dtype=bool)
     cmd_slice = layout.POLICY.slice("command")
+
+    def grouped(x: np.ndarray) -> np.ndarray:
+        # the §IV-C metrics reduce over axis 1: (C, R, ·) gives one value per condition
+        return x.reshape(conditions, robots, *x.shape[1:])
+
     for t in tqdm(range(steps), disable=not progress, unit="step", leave=False):
         if schedule is not None:
             schedule(t, env)
@@ -95,16 +101,11 @@ def run(
         gravity = critic[:, layout.CRITIC.slice("gravity")]
         contact = contact_force_estimate(env)
 
-        vel_err = (
-            np.sum((command[:, :2] - lin_vel[:, :2]) ** 2, axis=1) + (command[:, 2] - ang_vel[:, 2]) ** 2
-        )
-        out["d_vel"][t] = np.sqrt(_group_mean(vel_err, conditions) / 3.0)
-        out["d_ori"][t] = np.sqrt(_group_mean(np.sum(gravity[:, :2] ** 2, axis=1), conditions))
-        contact_err = np.sum((contact - force) ** 2, axis=1)
-        out["d_force_contact"][t] = np.sqrt(_group_mean(contact_err, conditions) / 3.0)
+        out["d_vel"][t] = metrics.d_vel(grouped(command), grouped(lin_vel), grouped(ang_vel[:, 2]))
+        out["d_ori"][t] = metrics.d_ori(grouped(gravity))
+        out["d_force_contact"][t] = metrics.d_force(grouped(contact), grouped(force))
         if estimates is not None:
-            err = np.sum((estimates[:, 3:] - force) ** 2, axis=1)
-            out["d_force"][t] = np.sqrt(_group_mean(err, conditions) / 3.0)
+            out["d_force"][t] = metrics.d_force(grouped(estimates[:, 3:]), grouped(force))
             traces["estimate"][t] = _group_mean(estimates[:, 3:], conditions)
         traces["lin_vel"][t] = _group_mean(lin_vel, conditions)
         traces["ang_vel"][t] = _group_mean(ang_vel, conditions)
