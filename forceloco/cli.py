@@ -9,6 +9,7 @@ from typing import Annotated, Literal
 import tyro
 
 from forceloco.config import ConfigError
+from forceloco.deploy.go1 import SDKMissingError
 from forceloco.render.play import play
 from forceloco.render.scene import RenderError
 from forceloco.train.checkpoint import CheckpointError
@@ -16,12 +17,15 @@ from forceloco.train.config import Preset, Variant
 
 
 def bench(
-    target: Annotated[Literal["env", "learn", "train", "precision"], tyro.conf.arg(help="what to benchmark")],
+    target: Annotated[
+        Literal["env", "learn", "train", "precision", "deploy"], tyro.conf.arg(help="what to benchmark")
+    ],
     /,
     envs: int | None = None,
     steps: int | None = None,
     iterations: int = 5,
     nthread: int = 0,
+    checkpoint: Path = Path("checkpoints/ours"),
     json: Path | None = None,
 ) -> None:
     """Speed and memory benchmarks, measured side by side with a reference.
@@ -33,6 +37,7 @@ def bench(
         steps: env: timed control steps (200); learn: steps per env in the batch (24).
         iterations: train: timed iterations; precision: iterations per run.
         nthread: env: physics threads (0 = all CPUs).
+        checkpoint: deploy: the checkpoint whose exported graph is timed.
         json: write the figures here.
     """
     if target == "env":
@@ -47,6 +52,10 @@ def bench(
         from forceloco.bench import train_step
 
         train_step.run(envs or 1024, iterations, json_path=json)
+    elif target == "deploy":
+        from forceloco.bench import deploy as deploy_bench
+
+        deploy_bench.run(checkpoint, steps or 2000, json)
     else:
         from forceloco.bench import precision
 
@@ -179,6 +188,155 @@ def evaluate(
     print(f"wrote {out / 'report.md'}")
 
 
+def export(
+    checkpoint: Annotated[Path, tyro.conf.arg(help="checkpoint file or run/checkpoint folder")],
+    out: Path = Path("out/export"),
+) -> None:
+    """Export a checkpoint to out/model.onnx (normalizers + estimator + actor mean, one file)
+    and out/layout.json (observation layout, joint order, gains, limits, source hash)."""
+    from forceloco.deploy.export import export as run
+
+    folder = run(checkpoint, out)
+    print(f"wrote {folder / 'model.onnx'} and {folder / 'layout.json'}")
+
+
+def _runtime(checkpoint: Path | None, onnx: Path | None):
+    """A Runtime from an export folder, or from a checkpoint exported in memory."""
+    from forceloco.deploy.runtime import Runtime
+
+    if (checkpoint is None) == (onnx is None):
+        raise ValueError("give exactly one of --checkpoint PATH or --onnx DIR")
+    if onnx is not None:
+        return Runtime.load(onnx)
+    from forceloco.deploy.export import load_module, onnx_bytes
+    from forceloco.deploy.layout import deploy_layout
+
+    module, digest = load_module(checkpoint)
+    spec = deploy_layout(module.policy.variant, module.estimates, str(checkpoint), digest)
+    return Runtime(onnx_bytes(module), spec)
+
+
+LeashPath = Literal["straight", "turn180", "circle"]
+
+
+def leash(
+    checkpoint: Path | None = None,
+    onnx: Path | None = None,
+    path: LeashPath = "turn180",
+    seconds: float = 20.0,
+    out: Path = Path("out/leash"),
+    video: bool = False,
+) -> None:
+    """Simulated leash guidance: a tether pulls the trunk's back toward a handle walking a
+    scripted path; the commands come only from the leash map on the robot's own estimate.
+
+    Writes out/leash.csv, out/leash.png (trajectory, heading vs reference, commands, estimated
+    vs true force), out/summary.json and, with --video, out/leash.mp4.
+
+    Args:
+        checkpoint: checkpoint file or folder (exported in memory), or
+        onnx: an export folder (model.onnx + layout.json).
+        path: the handle's path: straight, turn180 (a 180° turn), circle (small radius).
+        seconds: trial length, s.
+        out: output folder.
+        video: also render an MP4 (slow on a CPU: about 10 frames/s).
+    """
+    from forceloco.deploy.trials import leash_trial, write_leash_report
+
+    runtime = _runtime(checkpoint, onnx)
+    frames: list | None = [] if video else None
+    result = leash_trial(runtime, path, seconds, frames=frames)
+    summary = write_leash_report(result, out, f"leash guidance ({path}), {runtime.spec['source_checkpoint']}")
+    if frames:
+        from forceloco.render.scene import write_video
+
+        write_video(out / "leash.mp4", frames, fps=25.0)
+    print(
+        f"{path}: {'FELL, ' if summary['fell'] else ''}heading RMSE {summary['heading_rmse_deg']:.1f}°, "
+        f"distance to the handle path mean {summary['path_distance_mean_m']:.2f} m "
+        f"(max {summary['path_distance_max_m']:.2f} m), force RMSE {summary['force_rmse_n']:.2f} N"
+    )
+    print(f"wrote {out}/leash.csv, leash.png, summary.json" + (", leash.mp4" if frames else ""))
+
+
+def deploy(
+    onnx: Annotated[Path, tyro.conf.arg(help="export folder (model.onnx + layout.json)")],
+    sim: bool = False,
+    command: tuple[float, float, float] | None = None,
+    leash: LeashPath | None = None,
+    payload: float = 0.0,
+    seconds: float = 20.0,
+    json: Path | None = None,
+    robot_ip: str = "192.168.123.10",
+    live: bool = False,
+    log: Path | None = None,
+) -> None:
+    """Run an exported model through the torch-free runtime, in simulation or on a Go1.
+
+    --sim: the same scenario in the training physics (dt 0.005 s) and in Menagerie's contact
+    settings at dt 0.002 s (PD at 500 Hz); prints tracking and force error of both and the gap.
+    Without --sim: the Go1 low-level adapter (needs forceloco[go1]); dry-run unless --live.
+
+    Args:
+        sim: simulate instead of driving a robot.
+        command: a fixed command v_x (m/s) v_y (m/s) ω_z (rad/s).
+        leash: or leash guidance along this handle path (--sim only).
+        payload: kg welded under the trunk (--sim only).
+        seconds: how long, s.
+        json: write the sim-to-sim figures here.
+        robot_ip: the Go1's low-level address.
+        live: send commands to the robot (default: dry-run, nothing is sent).
+        log: dry-run/live command log (CSV: tick, phase, q targets).
+    """
+    from forceloco.deploy.runtime import Runtime
+
+    runtime = Runtime.load(onnx)
+    if sim:
+        from forceloco.deploy.trials import sim_to_sim
+
+        if (command is None) == (leash is None):
+            raise ValueError("give either --command VX VY WZ or --leash PATH")
+        figures = sim_to_sim(runtime, seconds, None if command is None else list(command), leash, payload)
+        keys = [k for k, v in figures["training"].items() if not isinstance(v, bool)]
+        print(f"{'':24}{'training physics':>18}{'menagerie dt 0.002':>20}{'gap':>10}")
+        for k in keys:
+            row = [figures["training"][k], figures["menagerie"][k], figures["gap"][k]]
+            print(f"{k:24}" + "".join(f"{v:>{w}.3f}" for v, w in zip(row, (18, 20, 10), strict=True)))
+        print(f"{'fell':24}{figures['training']['fell']!s:>18}{figures['menagerie']['fell']!s:>20}")
+        if json is not None:
+            import json as json_lib
+
+            json.parent.mkdir(parents=True, exist_ok=True)
+            json.write_text(json_lib.dumps(figures, indent=2) + "\n")
+            print(f"wrote {json}")
+        return
+    if leash is not None or payload:
+        raise ValueError("--leash and --payload are simulation scenarios; add --sim")
+    import csv
+
+    import numpy as np
+
+    from forceloco.deploy.go1 import AdapterConfig, Go1Adapter
+
+    fixed = np.zeros(3) if command is None else np.asarray(command, dtype=float)
+    rows: list = []
+    adapter = Go1Adapter(
+        runtime,
+        lambda t: fixed,
+        AdapterConfig(robot_ip=robot_ip, dry_run=not live),
+        on_command=lambda tick, phase, targets: rows.append([tick, phase, *np.round(targets.q, 5)]),
+    )
+    reason = adapter.run(seconds)
+    print(
+        f"{'live' if live else 'dry-run'}: {adapter.controller.ticks} ticks, {adapter.sent} packets sent, "
+        f"final phase {adapter.controller.phase}" + (f" (tripped: {reason})" if reason else "")
+    )
+    if log is not None:
+        with log.open("w", newline="") as f:
+            csv.writer(f).writerows([["tick", "phase", *[f"q_{i}" for i in range(12)]], *rows])
+        print(f"wrote {log}")
+
+
 COMMANDS = {
     "play": play,
     "train": train,
@@ -186,13 +344,24 @@ COMMANDS = {
     "evaluate": evaluate,
     "curves": curves,
     "bench": bench,
+    "export": export,
+    "leash": leash,
+    "deploy": deploy,
 }
 
 
 def main(argv: list[str] | None = None) -> None:
     try:
         tyro.extras.subcommand_cli_from_dict(COMMANDS, args=argv, prog="forceloco")
-    except (ValueError, ConfigError, CheckpointError, FileNotFoundError, FileExistsError, RenderError) as err:
+    except (
+        ValueError,
+        ConfigError,
+        CheckpointError,
+        FileNotFoundError,
+        FileExistsError,
+        RenderError,
+        SDKMissingError,
+    ) as err:
         print(f"forceloco: error: {err}", file=sys.stderr)
         raise SystemExit(2) from None
 

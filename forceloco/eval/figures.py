@@ -196,3 +196,35 @@ def survival_figure(result: dict, out: Path) -> Path:
     ax.grid(alpha=0.3, axis="y")
     ax.legend(fontsize=8)
     return _save(fig, out)
+
+
+def leash_figure(result: dict, out: Path, title: str = "") -> Path:
+    """Fig. 10 analogue: trajectory, heading vs reference, leash commands, estimated vs true force."""
+    plt = _plt()
+    t = result["t"]
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7))
+    a = ax[0, 0]
+    a.plot(result["handle_path"][:, 0], result["handle_path"][:, 1], "k--", lw=1, label="handle path")
+    a.plot(result["pos"][:, 0], result["pos"][:, 1], color="C0", label="robot base")
+    a.set(xlabel="x (m)", ylabel="y (m)", title="trajectory", aspect="equal")
+    a.legend(fontsize=8)
+    a = ax[0, 1]
+    a.plot(t, np.degrees(result["yaw_unwrapped"]), color="C0", label="measured yaw")
+    a.plot(t, np.degrees(result["heading_ref_est"]), color="C1", label="reference (estimate)")
+    a.plot(t, np.degrees(result["heading_ref_true"]), "k:", lw=1, label="reference (true pull)")
+    a.set(xlabel="t (s)", ylabel="heading (deg)", title="heading")
+    a.legend(fontsize=8)
+    a = ax[1, 0]
+    for i, (name, unit) in enumerate((("v_x", "m/s"), ("v_y", "m/s"), ("ω_z", "rad/s"))):
+        a.plot(t, result["command"][:, i], color=f"C{i}", label=f"{name} cmd ({unit})")
+    a.set(xlabel="t (s)", title="leash commands M(ξ̂)")
+    a.legend(fontsize=8)
+    a = ax[1, 1]
+    for i, axis in enumerate("xy"):
+        a.plot(t, result["force_true"][:, i], color=f"C{i}", lw=1, ls="--", label=f"true f_{axis}")
+        a.plot(t, result["force_est"][:, i], color=f"C{i}", label=f"estimated f_{axis}")
+    a.set(xlabel="t (s)", ylabel="force (N, base frame)", title="tether force")
+    a.legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    return _save(fig, out)

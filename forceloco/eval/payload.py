@@ -13,9 +13,15 @@ PAYLOAD_OFFSET = (0.0, 0.0, -0.085)  # m, below the trunk origin (trunk box half
 
 
 def payload_model(mass: float = PAYLOAD_MASS) -> mujoco.MjModel:
-    """The training model plus a rigid box of `mass` kg fixed under the trunk: real mass and
-    inertia, no collision geometry (it rides between the legs)."""
+    """The training model plus a rigid box of `mass` kg fixed under the trunk."""
     spec = build_spec(visual=False)
+    add_payload(spec, mass)
+    return with_home_pose(spec.compile())
+
+
+def add_payload(spec: mujoco.MjSpec, mass: float = PAYLOAD_MASS) -> None:
+    """Weld a rigid box of `mass` kg under the trunk: real mass and inertia, no collision
+    geometry (it rides between the legs)."""
     trunk = spec.body("trunk")
     body = trunk.add_body()
     body.name = "payload"
@@ -30,8 +36,6 @@ def payload_model(mass: float = PAYLOAD_MASS) -> mujoco.MjModel:
     geom.contype = geom.conaffinity = 0
     geom.mass = 0.0
     geom.rgba = [0.8, 0.5, 0.1, 1.0]
-    model = spec.compile()
-    return with_home_pose(model)
 
 
 def payload_weight(mass: float = PAYLOAD_MASS) -> np.ndarray:

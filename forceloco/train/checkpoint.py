@@ -52,9 +52,7 @@ def save(path: Path, payload: dict[str, Any]) -> None:
 
 def load(path: Path, variant: str | None = None) -> dict[str, Any]:
     """Load and check a checkpoint; `variant` (if given) must match the one it was trained as."""
-    path = Path(path)
-    if path.is_dir():
-        path = latest(path)
+    path = resolve(path)
     if not path.is_file():
         raise CheckpointError(f"checkpoint {path} not found; train one with `forceloco train`")
     try:
@@ -73,6 +71,12 @@ def load(path: Path, variant: str | None = None) -> dict[str, Any]:
             f"pass --variant {ckpt['variant']} or pick a {variant!r} checkpoint"
         )
     return ckpt
+
+
+def resolve(path: Path) -> Path:
+    """The checkpoint file a path names: itself, or a folder's latest checkpoint."""
+    path = Path(path)
+    return latest(path) if path.is_dir() else path
 
 
 def slim(src: Path, dst: Path) -> Path:

@@ -1,0 +1,226 @@
+"""Unitree Go1 low-level adapter on PyPI's `unitree-legged-sdk` 3.8 (extra: forceloco[go1]).
+
+A 500 Hz loop receives LowState, checks it, and sends LowCmd position targets with Kp 30 /
+Kd 1 through the SDK's PositionLimit and PowerProtect. Phases: passive damping until the
+first LowState arrives (tripping after 1 s without one); a soft start from the measured pose
+to q_nominal; then the runtime runs every 10th tick (50 Hz) and its targets are held in
+between. Any trip (tilt > 45°, a non-finite reading, or a state older than 3 ticks) latches a
+damping stop (Kp 0, Kd 3). Dry-run (the default) never sends a packet.
+The SDK's joint order (FR_0 … RL_2) is forceloco's canonical order: no remapping.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from forceloco.deploy.runtime import InputError, Reading, Runtime, reading_gravity
+from forceloco.robot import go1
+
+LOWLEVEL = 0xFF
+ROBOT_IP = "192.168.123.10"
+ROBOT_PORT = 8007
+LOCAL_PORT = 8090
+LOW_DT = 0.002  # s, 500 Hz
+POLICY_EVERY = round(go1.CONTROL_DT / LOW_DT)  # low-level ticks per policy tick
+SERVO_MODE = 0x0A
+POS_STOP = 2.146e9  # the SDK's "no position target" value (PosStopF)
+VEL_STOP = 16000.0  # its "no velocity target" value (VelStopF)
+INSTALL_HINT = "pip install 'forceloco[go1]'  (unitree-legged-sdk 3.8, cp311 x86_64)"
+
+
+@dataclass(frozen=True)
+class AdapterConfig:
+    robot_ip: str = ROBOT_IP
+    robot_port: int = ROBOT_PORT
+    local_port: int = LOCAL_PORT
+    kp: float = go1.KP  # N·m/rad
+    kd: float = go1.KD  # N·m·s/rad
+    damping_kd: float = 3.0  # N·m·s/rad in the damping stop
+    power_level: int = 1  # PowerProtect factor, 1 (strictest) … 10
+    soft_start_s: float = 2.0
+    tilt_limit_deg: float = 45.0
+    stale_ticks: int = 3
+    connect_timeout_s: float = 1.0  # waiting for the first LowState
+    dry_run: bool = True
+
+
+@dataclass(frozen=True)
+class LowReading:
+    """One LowState in numpy: canonical joint order, quaternion wxyz, gyro rad/s base frame."""
+
+    joint_pos: np.ndarray
+    joint_vel: np.ndarray
+    quaternion: np.ndarray
+    gyro: np.ndarray
+    tick: int
+
+
+@dataclass(frozen=True)
+class MotorTargets:
+    q: np.ndarray
+    dq: np.ndarray
+    kp: np.ndarray
+    kd: np.ndarray
+
+
+class LowLevelController:
+    """The adapter's logic without I/O: one call per 500 Hz tick, reading → motor targets."""
+
+    def __init__(self, runtime: Runtime, command: Callable[[float], np.ndarray], config: AdapterConfig):
+        self.runtime, self.command, self.cfg = runtime, command, config
+        self.phase = "waiting"
+        self.trip_reason: str | None = None
+        self.ticks = 0
+        self._q_start: np.ndarray | None = None
+        self._q_des = go1.Q_NOMINAL.copy()
+        self._last_tick: int | None = None
+        self._same_tick = 0
+
+    def check(self, r: LowReading) -> str | None:
+        """Why this reading must stop the robot, or None."""
+        for name in ("joint_pos", "joint_vel", "quaternion", "gyro"):
+            if not np.isfinite(getattr(r, name)).all():
+                return f"non-finite {name}"
+        self._same_tick = self._same_tick + 1 if r.tick == self._last_tick else 0
+        self._last_tick = r.tick
+        if self._same_tick > self.cfg.stale_ticks:
+            return f"state older than {self.cfg.stale_ticks} ticks (no new LowState)"
+        norm = np.linalg.norm(r.quaternion)
+        if not 0.9 < norm < 1.1:
+            return f"invalid IMU quaternion (norm {norm:.2f})"
+        g = reading_gravity(Reading(r.joint_pos, r.joint_vel, r.gyro, quaternion=r.quaternion))
+        tilt = np.degrees(np.arccos(np.clip(-g[2], -1.0, 1.0)))
+        if tilt > self.cfg.tilt_limit_deg:
+            return f"tilt {tilt:.0f}° > {self.cfg.tilt_limit_deg:.0f}°"
+        return None
+
+    def trip(self, reason: str) -> None:
+        """Latch the damping stop (the first reason is kept)."""
+        if self.phase != "damping":
+            self.phase, self.trip_reason = "damping", reason
+
+    def damping(self) -> MotorTargets:
+        n = go1.NUM_JOINTS
+        return MotorTargets(
+            np.full(n, POS_STOP), np.full(n, VEL_STOP), np.zeros(n), np.full(n, self.cfg.damping_kd)
+        )
+
+    def __call__(self, r: LowReading) -> MotorTargets:
+        if self.phase == "damping":  # latched
+            self.ticks += 1
+            return self.damping()
+        if self.phase == "waiting":
+            # no LowState yet (the SDK's empty state has tick 0 and a zero quaternion): stay passive
+            if r.tick == 0 and not np.any(r.quaternion):
+                self.ticks += 1
+                if self.ticks * LOW_DT > self.cfg.connect_timeout_s:
+                    self.trip(f"no LowState received within {self.cfg.connect_timeout_s:g} s")
+                return self.damping()
+            self.phase = "soft_start"
+            self._start_tick = self.ticks
+        reason = self.check(r)
+        if reason is not None:
+            self.trip(reason)
+            self.ticks += 1
+            return self.damping()
+        n = go1.NUM_JOINTS
+        if self.phase == "soft_start":
+            if self._q_start is None:
+                self._q_start = r.joint_pos.copy()
+            ramp = round(self.cfg.soft_start_s / LOW_DT)
+            w = min(1.0, (self.ticks - self._start_tick + 1) / ramp)
+            self._q_des = (1 - w) * self._q_start + w * go1.Q_NOMINAL
+            if w >= 1.0:
+                self.phase = "policy"
+                self._policy_start = self.ticks + 1
+                self.runtime.reset()
+        elif (self.ticks - self._policy_start) % POLICY_EVERY == 0:
+            t = (self.ticks - self._policy_start) * LOW_DT
+            reading = Reading(r.joint_pos, r.joint_vel, r.gyro, quaternion=r.quaternion)
+            try:
+                self._q_des = self.runtime.step(reading, self.command(t)).q_des
+            except InputError as err:
+                self.trip(f"runtime refused the tick: {err}")
+                self.ticks += 1
+                return self.damping()
+        self.ticks += 1
+        return MotorTargets(self._q_des.copy(), np.zeros(n), np.full(n, self.cfg.kp), np.full(n, self.cfg.kd))
+
+
+class SDKMissingError(ImportError):
+    """unitree-legged-sdk is not installed."""
+
+
+def _sdk() -> Any:
+    try:
+        from unitree_legged_sdk import robot_interface
+    except ImportError as err:
+        raise SDKMissingError(f"the Go1 adapter needs the Unitree SDK: {INSTALL_HINT}") from err
+    return robot_interface
+
+
+def low_reading(state: Any) -> LowReading:
+    """Copy an SDK LowState into numpy."""
+    motors = state.motorState
+    return LowReading(
+        joint_pos=np.array([motors[i].q for i in range(go1.NUM_JOINTS)]),
+        joint_vel=np.array([motors[i].dq for i in range(go1.NUM_JOINTS)]),
+        quaternion=np.array(state.imu.quaternion, dtype=float),
+        gyro=np.array(state.imu.gyroscope, dtype=float),
+        tick=int(state.tick),
+    )
+
+
+class Go1Adapter:
+    """The SDK side: UDP to the robot, safety layers, pacing. `run(seconds)` blocks."""
+
+    def __init__(
+        self,
+        runtime: Runtime,
+        command: Callable[[float], np.ndarray],
+        config: AdapterConfig | None = None,
+        on_command: Callable[[int, str, MotorTargets], None] | None = None,
+    ):
+        self.cfg = config if config is not None else AdapterConfig()
+        self.sdk = sdk = _sdk()
+        self.controller = LowLevelController(runtime, command, self.cfg)
+        self.udp = sdk.UDP(LOWLEVEL, self.cfg.local_port, self.cfg.robot_ip, self.cfg.robot_port)
+        self.safe = sdk.Safety(sdk.LeggedType.Go1)
+        self.cmd, self.state = sdk.LowCmd(), sdk.LowState()
+        self.udp.InitCmdData(self.cmd)
+        self.on_command = on_command
+        self.sent = 0
+
+    def tick(self) -> MotorTargets:
+        """One 500 Hz tick: receive, decide, protect, send (unless dry-run)."""
+        self.udp.Recv()
+        self.udp.GetRecv(self.state)
+        targets = self.controller(low_reading(self.state))
+        for i in range(go1.NUM_JOINTS):
+            m = self.cmd.motorCmd[i]
+            m.mode, m.q, m.dq, m.tau = SERVO_MODE, float(targets.q[i]), float(targets.dq[i]), 0.0
+            m.Kp, m.Kd = float(targets.kp[i]), float(targets.kd[i])
+        if self.controller.phase in ("soft_start", "policy"):
+            self.safe.PositionLimit(self.cmd)
+            self.safe.PowerProtect(self.cmd, self.state, self.cfg.power_level)
+        self.udp.SetSend(self.cmd)
+        if not self.cfg.dry_run:
+            self.udp.Send()
+            self.sent += 1
+        if self.on_command is not None:
+            self.on_command(self.controller.ticks, self.controller.phase, targets)
+        return targets
+
+    def run(self, seconds: float) -> str | None:
+        """Tick at 500 Hz for `seconds`; returns the trip reason, if any."""
+        next_time = time.perf_counter()
+        for _ in range(round(seconds / LOW_DT)):
+            self.tick()
+            next_time += LOW_DT
+            time.sleep(max(0.0, next_time - time.perf_counter()))
+        return self.controller.trip_reason

@@ -1,0 +1,147 @@
+"""Leash trials and sim-to-sim checks through the deployment runtime, with their reports."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from forceloco.deploy.runtime import Runtime
+from forceloco.deploy.sim import Leash, SimGo1, simulate
+from forceloco.eval import metrics
+from forceloco.interaction.heading import THRESHOLD, heading_reference
+from forceloco.interaction.tether import HandlePath, PathName, distance_to_path
+from forceloco.robot.model import Contacts
+
+SETTLE_S = 2.0  # s: metrics skip the start (the robot drops onto its feet)
+#: the two physics settings a sim-to-sim check compares: (contacts, physics dt s)
+PHYSICS: dict[str, tuple[Contacts, float]] = {
+    "training": ("training", 0.005),
+    "menagerie": ("menagerie", 0.002),
+}
+
+
+def _wrap(angle: np.ndarray) -> np.ndarray:
+    return (angle + np.pi) % (2 * np.pi) - np.pi
+
+
+def summarize(result: dict[str, np.ndarray]) -> dict[str, float | bool]:
+    """Tracking score E_vel, mean force RMSE (N) and, when leashed, heading and path errors."""
+    after = result["t"] >= SETTLE_S
+    cmd, vel = result["command"][after, None], result["velocity"][after, None]
+    summary: dict[str, float | bool] = {
+        "fell": bool(result["fell"]),
+        "seconds": float(result["t"][-1] + 0.02),
+        "e_vel": metrics.pooled_score([metrics.d_vel(cmd, vel, result["yaw_rate"][after, None])]),
+        "force_rmse_n": float(
+            np.mean(metrics.d_force(result["force_est"][after, None], result["force_true"][after, None]))
+        ),
+    }
+    if "handle_path" in result:
+        taut = after & (np.hypot(*result["force_true"][:, :2].T) > THRESHOLD)
+        err = _wrap(result["heading_ref_true"] - result["yaw_unwrapped"])[taut]
+        dist = distance_to_path(result["pos"][after, :2], result["handle_path"])
+        summary.update(
+            heading_rmse_deg=float(np.degrees(np.sqrt(np.mean(err**2)))) if err.size else float("nan"),
+            path_distance_mean_m=float(dist.mean()),
+            path_distance_max_m=float(dist.max()),
+            final_handle_distance_m=float(np.linalg.norm(result["pos"][-1, :2] - result["handle"][-1, :2])),
+        )
+    return summary
+
+
+def leash_trial(
+    runtime: Runtime,
+    path: PathName,
+    seconds: float,
+    contacts: Contacts = "training",
+    timestep: float = 0.005,
+    payload_kg: float = 0.0,
+    frames: list[np.ndarray] | None = None,
+) -> dict[str, np.ndarray]:
+    """Leash guidance along a scripted handle path; adds handle_path, headings (unwrapped)."""
+    if not runtime.estimates:
+        raise ValueError(
+            f"leash guidance needs a force estimate; the {runtime.spec['variant']!r} model has none"
+        )
+    sim = SimGo1(contacts, timestep, payload_kg)
+    leash = Leash(HandlePath(path))
+    on_tick = None
+    if frames is not None:
+        from forceloco.render.scene import Go1Renderer
+
+        renderer = Go1Renderer()
+
+        def on_tick(sim: SimGo1, row: dict) -> None:
+            if round(row["t"] / 0.02) % 2 == 0:  # 25 fps
+                frames.append(
+                    renderer.frame(sim.data.qpos, sim.rot @ row["force_true"], sim.rot @ row["force_est"])
+                )
+
+    try:
+        result = simulate(runtime, sim, seconds, leash=leash, on_tick=on_tick)
+    finally:
+        if frames is not None:
+            renderer.close()
+    result["handle_path"] = leash.path.polyline(seconds, leash.origin)
+    result["yaw_unwrapped"] = np.unwrap(result["yaw"])
+    result["heading_ref_est"] = heading_reference(result["yaw_unwrapped"], result["force_est"][:, :2])
+    result["heading_ref_true"] = heading_reference(result["yaw_unwrapped"], result["force_true"][:, :2])
+    return result
+
+
+def write_csv(result: dict[str, np.ndarray], out: Path) -> Path:
+    """One row per tick: every per-tick series, vectors split into _x/_y/_z columns."""
+    columns: dict[str, np.ndarray] = {}
+    steps = len(result["t"])
+    for key, value in result.items():
+        if value.ndim == 0 or value.shape[0] != steps or key == "handle_path":
+            continue
+        if value.ndim == 1:
+            columns[key] = value
+        else:
+            for i in range(value.shape[1]):
+                columns[f"{key}_{'xyz'[i]}"] = value[:, i]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with out.open("w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(columns)
+        writer.writerows(np.stack(list(columns.values()), axis=1).round(6).tolist())
+    return out
+
+
+def write_leash_report(result: dict[str, np.ndarray], out: Path, title: str) -> dict:
+    """leash.csv, leash.png (Fig. 10 analogue) and summary.json in `out`; returns the summary."""
+    from forceloco.eval.figures import leash_figure
+
+    summary = summarize(result)
+    write_csv(result, out / "leash.csv")
+    leash_figure(result, out / "leash.png", title)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def sim_to_sim(
+    runtime: Runtime,
+    seconds: float,
+    command: np.ndarray | None = None,
+    leash: PathName | None = None,
+    payload_kg: float = 0.0,
+) -> dict[str, dict]:
+    """The same runtime and scenario in the training physics and in Menagerie's contact
+    settings at dt 0.002 s (PD at 500 Hz); the summaries of both and their differences."""
+    out: dict[str, dict] = {}
+    for name, (contacts, dt) in PHYSICS.items():
+        if leash is not None:
+            result = leash_trial(runtime, leash, seconds, contacts, dt, payload_kg)
+        else:
+            result = simulate(runtime, SimGo1(contacts, dt, payload_kg), seconds, command=command)
+        out[name] = summarize(result)
+    out["gap"] = {
+        k: float(out["menagerie"][k]) - float(out["training"][k])
+        for k, v in out["training"].items()
+        if isinstance(v, float)
+    }
+    return out

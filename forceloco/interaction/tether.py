@@ -1,0 +1,85 @@
+"""A simulated elastic leash: a tension-only spring from a handle to the trunk's back, and
+the scripted handle paths of the leash trials (§IV-D: straight, a 180° turn, small circles)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+PathName = Literal["straight", "turn180", "circle"]
+PATHS: tuple[str, ...] = ("straight", "turn180", "circle")
+
+
+@dataclass(frozen=True)
+class Tether:
+    """Spring with rest length (m) and stiffness (N/m) that only pulls (a slack leash pushes nothing)."""
+
+    rest_length: float = 0.6
+    stiffness: float = 60.0
+    #: attachment point on the trunk's back, m, base frame (trunk origin at the centre)
+    attach_base: tuple[float, float, float] = (-0.05, 0.0, 0.06)
+
+    def force(self, handle: np.ndarray, attach: np.ndarray) -> np.ndarray:
+        """Force on the robot (3,), N, world frame, from handle and attachment positions (3,), m."""
+        d = np.asarray(handle, dtype=float) - np.asarray(attach, dtype=float)
+        length = float(np.linalg.norm(d))
+        stretch = length - self.rest_length
+        if stretch <= 0.0 or length == 0.0:
+            return np.zeros(3)
+        return self.stiffness * stretch * d / length
+
+
+@dataclass(frozen=True)
+class HandlePath:
+    """A handle walking a planar path at `speed` (m/s) after `start_s`, at height `height` (m).
+
+    The path starts `lead` m ahead of the robot's start (on its x-axis, the robot facing +x)."""
+
+    name: PathName = "straight"
+    speed: float = 0.7
+    start_s: float = 1.0
+    height: float = 0.35
+    lead: float = 0.75
+    straight_m: float = 3.0  # turn180: the legs before and after the turn
+    radius: float = 0.8  # turn180 and circle: turning radius, m
+
+    def __post_init__(self) -> None:
+        if self.name not in PATHS:
+            raise ValueError(f"unknown leash path {self.name!r}; choose one of {', '.join(PATHS)}")
+
+    def planar(self, s: np.ndarray) -> np.ndarray:
+        """Points (..., 2), m, at arc lengths s (...,) m, relative to the path's start."""
+        s = np.asarray(s, dtype=float)
+        r, a = self.radius, self.straight_m
+        if self.name == "straight":
+            return np.stack([s, np.zeros_like(s)], axis=-1)
+        if self.name == "circle":
+            return np.stack([r * np.sin(s / r), r - r * np.cos(s / r)], axis=-1)
+        # turn180: straight along +x, a left half circle, straight back along −x
+        theta = np.clip(s - a, 0.0, np.pi * r) / r
+        arc = np.stack([a + r * np.sin(theta), r - r * np.cos(theta)], axis=-1)
+        before = np.stack([s, np.zeros_like(s)], axis=-1)
+        after = np.stack([a - (s - a - np.pi * r), np.full_like(s, 2 * r)], axis=-1)
+        out = np.where((s < a)[..., None], before, arc)
+        return np.where((s > a + np.pi * r)[..., None], after, out)
+
+    def arc_length(self, t: float) -> float:
+        return self.speed * max(0.0, t - self.start_s)
+
+    def handle(self, t: float, origin: np.ndarray) -> np.ndarray:
+        """Handle position (3,), m, world frame, at time t (s) for a robot that started at origin (2,)."""
+        xy = np.asarray(origin, dtype=float) + np.array([self.lead, 0.0]) + self.planar(self.arc_length(t))
+        return np.array([xy[0], xy[1], self.height])
+
+    def polyline(self, seconds: float, origin: np.ndarray, spacing: float = 0.01) -> np.ndarray:
+        """The handle's planar path (K, 2), m, world frame, sampled every `spacing` m up to `seconds`."""
+        s = np.arange(0.0, self.arc_length(seconds) + spacing, spacing)
+        return np.asarray(origin, dtype=float) + np.array([self.lead, 0.0]) + self.planar(s)
+
+
+def distance_to_path(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
+    """Distance (T,), m, from each planar point (T, 2) to the nearest vertex of a dense polyline (K, 2)."""
+    d = np.linalg.norm(points[:, None, :] - polyline[None, :, :], axis=-1)
+    return d.min(axis=1)

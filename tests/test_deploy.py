@@ -1,0 +1,262 @@
+"""ONNX export, the torch-free runtime, the single-robot sim and sim-to-sim, leash trials."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import onnx
+import pytest
+import torch
+
+from forceloco import cli
+from forceloco.deploy.export import DeployModule, ExportError, export, load_module, onnx_bytes
+from forceloco.deploy.layout import LayoutError, deploy_layout
+from forceloco.deploy.runtime import InputError, Reading, Runtime
+from forceloco.deploy.sim import Leash, SimGo1, simulate
+from forceloco.env import layout
+from forceloco.interaction.tether import HandlePath
+from forceloco.nets.actor_critic import ActorCritic
+from forceloco.robot import go1
+
+SHIPPED = Path(__file__).resolve().parents[1] / "checkpoints" / "ours"
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    return export(SHIPPED, tmp_path_factory.mktemp("export"))
+
+
+def realistic_inputs(module: DeployModule, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Random inputs spread like the training data: μ + σ·z under the frozen normalizers."""
+    rng = np.random.default_rng(seed)
+    norms = module.policy.normalizers
+    obs = norms["policy"].mean.numpy() + norms["policy"].std.numpy() * rng.standard_normal((n, 45))
+    hist = norms["history"].mean.numpy() + norms["history"].std.numpy() * rng.standard_normal((n, 450))
+    return obs.astype(np.float32), hist.astype(np.float32)
+
+
+def test_export_is_one_self_contained_file_with_its_layout(exported):
+    assert sorted(p.name for p in exported.iterdir()) == ["layout.json", "model.onnx"]
+    model = onnx.load(str(exported / "model.onnx"), load_external_data=False)
+    assert not any(t.data_location == onnx.TensorProto.EXTERNAL for t in model.graph.initializer)
+    assert [i.name for i in model.graph.input] == ["obs", "history"]
+    assert [o.name for o in model.graph.output] == ["action", "velocity", "force"]
+    spec = json.loads((exported / "layout.json").read_text())
+    assert spec["variant"] == "ours" and spec["estimates"] is True
+    assert spec["joint_order"] == list(go1.JOINT_NAMES)
+    assert [s["name"] for s in spec["obs"]["segments"]] == list(layout.POLICY.names)
+    assert spec["kp"] == 30.0 and spec["kd"] == 1.0 and spec["action_scale"] == 0.2
+    assert spec["command_limits"] == [1.5, 1.0, 1.0]
+    _, digest = load_module(SHIPPED)
+    assert spec["checkpoint_sha256"] == digest
+
+
+def test_onnx_matches_pytorch(exported):
+    module, _ = load_module(SHIPPED)
+    runtime = Runtime.load(exported)
+    obs, hist = realistic_inputs(module, 256)
+    got = runtime.infer(obs, hist)
+    with torch.no_grad():
+        want = [t.numpy() for t in module(torch.from_numpy(obs), torch.from_numpy(hist))]
+    for name, ref in zip(("action", "velocity", "force"), want, strict=True):
+        # 1e-5 relative: forces reach ~80 N, where float32 sums differ by ~1e-5 N in absolute terms
+        np.testing.assert_allclose(got[name], ref, rtol=1e-5, atol=1e-5, err_msg=name)
+
+
+def test_variants_without_estimate_export_nan_and_oracle_refuses():
+    module = DeployModule(ActorCritic("dr"))
+    spec = deploy_layout("dr", module.estimates, "random", "")
+    runtime = Runtime(onnx_bytes(module), spec)
+    out = runtime.infer(*realistic_inputs(module, 3))
+    assert np.isfinite(out["action"]).all() and np.isnan(out["force"]).all() and not runtime.estimates
+    with pytest.raises(ExportError, match="oracle"):
+        DeployModule(ActorCritic("oracle"))
+
+
+def test_runtime_imports_no_torch():
+    code = "import sys, forceloco.deploy.runtime, forceloco.deploy.go1; print('torch' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+def test_runtime_refuses_a_mismatched_layout(exported, tmp_path):
+    spec = json.loads((exported / "layout.json").read_text())
+    spec["joint_order"] = list(reversed(spec["joint_order"]))
+    (tmp_path / "layout.json").write_text(json.dumps(spec))
+    (tmp_path / "model.onnx").write_bytes((exported / "model.onnx").read_bytes())
+    with pytest.raises(LayoutError, match="joint_order"):
+        Runtime.load(tmp_path)
+    with pytest.raises(FileNotFoundError, match="forceloco export"):
+        Runtime.load(tmp_path / "missing")
+
+
+class Recorder:
+    """A backend that records its inputs and returns zeros."""
+
+    def __init__(self):
+        self.calls = []
+
+    def __call__(self, obs, history):
+        self.calls.append((obs.copy(), history.copy()))
+        n = obs.shape[0]
+        return [np.zeros((n, 12), np.float32), np.zeros((n, 3), np.float32), np.ones((n, 3), np.float32)]
+
+
+def reading(**changes) -> Reading:
+    fields = dict(
+        joint_pos=go1.Q_NOMINAL.copy(),
+        joint_vel=np.zeros(12),
+        gyro=np.zeros(3),
+        quaternion=np.array([1.0, 0, 0, 0]),
+    )
+    fields.update(changes)
+    return Reading(**fields)
+
+
+def test_runtime_history_is_newest_first_and_filled_at_start():
+    rec = Recorder()
+    rt = Runtime(rec, deploy_layout("ours", True, "", ""))
+    rt.step(reading(gyro=np.array([1.0, 0, 0])), np.zeros(3))
+    rt.step(reading(gyro=np.array([2.0, 0, 0])), np.zeros(3))
+    first, second = rec.calls[0][1][0], rec.calls[1][1][0]
+    np.testing.assert_allclose(first.reshape(10, 45)[:, 0], 1.0)  # filled with o_0
+    np.testing.assert_allclose(second.reshape(10, 45)[:, 0], [2.0] + [1.0] * 9)  # newest first
+    rt.reset()
+    rt.step(reading(gyro=np.array([3.0, 0, 0])), np.zeros(3))
+    np.testing.assert_allclose(rec.calls[2][1][0].reshape(10, 45)[:, 0], 3.0)
+
+
+def test_runtime_observation_matches_the_env(eval_env_factory):
+    env = eval_env_factory(1, seed=3)
+    env.reset()
+    env.set_command(np.array([0.5, -0.2, 0.3]))
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        obs = env.step(rng.uniform(-1, 1, size=(1, 12)))[0]
+    b = env.backend
+    rt = Runtime(Recorder(), deploy_layout("ours", True, "", ""))
+    rt.last_action = env.actions[0].copy()
+    r = Reading(
+        joint_pos=b.joint_pos()[0], joint_vel=b.joint_vel()[0], gyro=b.qvel[0, 3:6], quaternion=b.qpos[0, 3:7]
+    )
+    np.testing.assert_allclose(rt.observe(r, env.command[0]), obs["policy"][0], atol=1e-5)
+    g = obs["policy"][0, 3:6]
+    rg = Reading(joint_pos=r.joint_pos, joint_vel=r.joint_vel, gyro=r.gyro, gravity=g)
+    np.testing.assert_allclose(rt.observe(rg, env.command[0]), obs["policy"][0], atol=1e-5)
+
+
+@pytest.mark.parametrize(
+    ("changes", "command", "match"),
+    [
+        ({"joint_pos": np.zeros(11)}, np.zeros(3), "joint_pos must have shape"),
+        ({"joint_vel": np.full(12, np.nan)}, np.zeros(3), "joint_vel is not finite"),
+        ({"quaternion": np.array([2.0, 0, 0, 0])}, np.zeros(3), "unit quaternion"),
+        ({"gravity": np.array([0, 0, -1.0])}, np.zeros(3), "exactly one"),
+        ({}, np.zeros(2), "command must have shape"),
+    ],
+)
+def test_runtime_validates_inputs(changes, command, match):
+    rt = Runtime(Recorder(), deploy_layout("ours", True, "", ""))
+    with pytest.raises(InputError, match=match):
+        rt.step(reading(**changes), command)
+    with pytest.raises(InputError, match="history must have shape"):
+        rt.infer(np.zeros((1, 45), np.float32), np.zeros((1, 449), np.float32))
+
+
+@pytest.mark.parametrize(("contacts", "dt"), [("training", 0.005), ("menagerie", 0.002)])
+def test_sim_contact_forces_balance_a_force_applied_on_the_back(contacts, dt):
+    """A known 22 N force at a point on the trunk's back (force + its moment) comes back out of
+    the contact balance: Σ contact = −(F + m g), in both physics settings."""
+    sim = SimGo1(contacts, dt)
+    assert sim.substeps == round(0.02 / dt)
+    force = np.array([20.0, -10.0, 0.0])
+
+    def external(s):
+        return force, s.base_point(np.array([-0.05, 0.0, 0.06]))
+
+    total = np.zeros(3)
+    for k in range(150):
+        sim.tick(go1.Q_NOMINAL, external)
+        if k >= 125:
+            total += sim.data.cfrc_ext[1:, 3:].sum(axis=0) - force
+    weight = np.array([0.0, 0.0, -9.81 * sim.model.body_mass.sum()])
+    np.testing.assert_allclose(total / 25, -(force + weight), atol=0.02 * 125)
+    with pytest.raises(ValueError, match="divide"):
+        SimGo1("training", 0.003)
+
+
+def test_shipped_policy_walks_in_both_physics_through_the_runtime(exported):
+    rt = Runtime.load(exported)
+    for contacts, dt in (("training", 0.005), ("menagerie", 0.002)):
+        res = simulate(rt, SimGo1(contacts, dt), 5.0, command=np.array([0.8, 0.0, 0.0]))
+        assert not res["fell"]
+        assert res["velocity"][-50:, 0].mean() == pytest.approx(0.8, abs=0.2), contacts
+
+
+def test_leash_commands_come_from_the_estimate_only(exported):
+    rt = Runtime.load(exported)
+    leash = Leash(HandlePath("straight"))
+    res = simulate(rt, SimGo1("training", 0.005), 6.0, leash=leash)
+    from forceloco.interaction import leash_command, trained_limits
+
+    # each tick's command is M(previous tick's estimate), clipped to the trained ranges
+    want = leash_command(res["force_est"][:-1, :2], limits=trained_limits())
+    np.testing.assert_allclose(res["command"][1:], want)
+    assert res["pos"][-1, 0] > 1.0  # it was led forward
+
+
+def test_leash_cli_writes_report(exported, tmp_path, capsys):
+    cli.main(["leash", "--onnx", str(exported), "--path", "circle", "--seconds", "6", "--out", str(tmp_path)])
+    assert {"leash.csv", "leash.png", "summary.json"} <= {p.name for p in tmp_path.iterdir()}
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert {"heading_rmse_deg", "path_distance_mean_m", "force_rmse_n", "fell"} <= set(summary)
+    header = (tmp_path / "leash.csv").read_text().splitlines()[0].split(",")
+    assert {"t", "command_x", "force_est_x", "force_true_x", "handle_x"} <= set(header)
+    assert "heading RMSE" in capsys.readouterr().out
+
+
+def test_deploy_sim_cli_reports_the_gap(exported, tmp_path, capsys):
+    out = tmp_path / "s2s.json"
+    cli.main(
+        [
+            "deploy",
+            "--onnx",
+            str(exported),
+            "--sim",
+            "--command",
+            "0.5",
+            "0",
+            "0",
+            "--seconds",
+            "4",
+            "--payload",
+            "3",
+            "--json",
+            str(out),
+        ]
+    )
+    figures = json.loads(out.read_text())
+    assert set(figures) == {"training", "menagerie", "gap"}
+    assert figures["gap"]["e_vel"] == pytest.approx(
+        figures["menagerie"]["e_vel"] - figures["training"]["e_vel"]
+    )
+    assert "menagerie dt 0.002" in capsys.readouterr().out
+
+
+def test_cli_errors_are_one_line(exported, capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["deploy", "--onnx", str(exported), "--sim", "--seconds", "1"])
+    assert "either --command" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        cli.main(["export", "--checkpoint", "/nonexistent/ckpt.pt", "--out", "/tmp/x"])
+    assert "not found" in capsys.readouterr().err
+
+
+def test_bench_deploy_runs(tmp_path):
+    out = tmp_path / "deploy.json"
+    cli.main(["bench", "deploy", "--steps", "50", "--json", str(out)])
+    result = json.loads(out.read_text())
+    assert set(result["backends"]) == {"torch eager", "onnxruntime"}
+    assert result["backends"]["onnxruntime"]["median_us"] > 0

@@ -1,0 +1,159 @@
+"""Go1 low-level adapter: phases and trips without I/O, and the SDK over loopback only."""
+
+import socket
+
+import numpy as np
+import pytest
+
+from forceloco.deploy.go1 import (
+    POLICY_EVERY,
+    POS_STOP,
+    AdapterConfig,
+    LowLevelController,
+    LowReading,
+)
+from forceloco.deploy.layout import deploy_layout
+from forceloco.deploy.runtime import Runtime
+from forceloco.robot import go1
+
+LEVEL = np.array([1.0, 0.0, 0.0, 0.0])
+
+
+class ConstantBackend:
+    """Returns action 1 everywhere (q_des = q_nominal + 0.2) and counts its calls."""
+
+    def __init__(self):
+        self.calls = 0
+        self.action = 1.0
+
+    def __call__(self, obs, history):
+        self.calls += 1
+        zeros = np.zeros((1, 3), np.float32)
+        return [np.full((1, 12), self.action, np.float32), zeros, zeros]
+
+
+def make(**cfg):
+    backend = ConstantBackend()
+    rt = Runtime(backend, deploy_layout("ours", True, "", ""))
+    config = AdapterConfig(soft_start_s=0.02, connect_timeout_s=0.01, **cfg)  # 10-tick ramp, 5-tick wait
+    return LowLevelController(rt, lambda t: np.zeros(3), config), backend
+
+
+def state(tick: int, q=None, quat=LEVEL, gyro=None) -> LowReading:
+    q = np.zeros(12) if q is None else q
+    gyro = np.zeros(3) if gyro is None else gyro
+    return LowReading(joint_pos=q, joint_vel=np.zeros(12), quaternion=quat, gyro=gyro, tick=tick)
+
+
+def test_waits_passively_then_soft_starts_then_runs_the_policy_at_50_hz():
+    ctl, backend = make()
+    empty = LowReading(np.zeros(12), np.zeros(12), np.zeros(4), np.zeros(3), tick=0)
+    out = ctl(empty)
+    assert ctl.phase == "waiting" and np.all(out.kp == 0) and np.all(out.q == POS_STOP)
+    start = np.full(12, 0.3)
+    targets = [ctl(state(k + 1, start)) for k in range(10)]
+    np.testing.assert_allclose(targets[4].q, 0.5 * start + 0.5 * go1.Q_NOMINAL)  # halfway at tick 5
+    np.testing.assert_allclose(targets[-1].q, go1.Q_NOMINAL)
+    assert ctl.phase == "policy" and np.all(targets[-1].kp == 30.0) and np.all(targets[-1].kd == 1.0)
+    policy = [ctl(state(100 + k, go1.Q_NOMINAL)) for k in range(3 * POLICY_EVERY)]
+    assert backend.calls == 3  # every 10th low-level tick
+    np.testing.assert_allclose(policy[1].q, go1.Q_NOMINAL + 0.2)  # held between policy ticks
+
+
+def test_no_state_at_all_trips_after_the_connect_timeout():
+    ctl, _ = make()
+    empty = LowReading(np.zeros(12), np.zeros(12), np.zeros(4), np.zeros(3), tick=0)
+    for _ in range(6):
+        ctl(empty)
+    assert ctl.phase == "damping" and "no LowState" in ctl.trip_reason
+
+
+@pytest.mark.parametrize(
+    ("bad", "reason"),
+    [
+        ({"quat": np.array([np.cos(0.45), np.sin(0.45), 0.0, 0.0])}, "tilt 52°"),  # 51.6° roll
+        ({"gyro": np.array([np.nan, 0.0, 0.0])}, "non-finite gyro"),
+        ({"q": np.full(12, np.inf)}, "non-finite joint_pos"),
+    ],
+)
+def test_trips_latch_a_damping_stop(bad, reason):
+    ctl, _ = make()
+    for k in range(15):
+        ctl(state(k + 1, go1.Q_NOMINAL))
+    out = ctl(
+        state(
+            50,
+            bad.get("q", go1.Q_NOMINAL),
+            bad.get("quat", LEVEL),
+            bad.get("gyro", np.zeros(3)),
+        )
+    )
+    assert ctl.phase == "damping" and ctl.trip_reason.startswith(reason)
+    assert np.all(out.kp == 0.0) and np.all(out.kd == 3.0)
+    assert ctl.phase == "damping" and np.all(ctl(state(51, go1.Q_NOMINAL)).kp == 0.0)  # latched
+
+
+def test_small_tilt_does_not_trip_but_a_stale_state_does():
+    ctl, _ = make()
+    tilted = np.array([np.cos(0.35), np.sin(0.35), 0.0, 0.0])  # 40° roll
+    for k in range(15):
+        ctl(state(k + 1, go1.Q_NOMINAL, tilted))
+    assert ctl.phase == "policy"
+    for _ in range(4):
+        ctl(state(99, go1.Q_NOMINAL))  # the same LowState tick over and over
+    assert ctl.phase == "policy"  # 3 repeats are allowed
+    ctl(state(99, go1.Q_NOMINAL))
+    assert ctl.phase == "damping" and "older than 3 ticks" in ctl.trip_reason
+
+
+def _loopback_adapter(dry_run: bool):
+    pytest.importorskip("unitree_legged_sdk")
+    from forceloco.deploy.go1 import Go1Adapter
+
+    robot = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    robot.bind(("127.0.0.1", 0))
+    robot.settimeout(0.2)
+    rt = Runtime(ConstantBackend(), deploy_layout("ours", True, "", ""))
+    config = AdapterConfig(
+        robot_ip="127.0.0.1",
+        robot_port=robot.getsockname()[1],
+        local_port=0,
+        dry_run=dry_run,
+        connect_timeout_s=0.01,
+    )
+    return Go1Adapter(rt, lambda t: np.zeros(3), config), robot
+
+
+def _received(robot: socket.socket) -> list[bytes]:
+    packets = []
+    try:
+        while True:
+            packets.append(robot.recv(4096))
+    except TimeoutError:
+        return packets
+
+
+def test_sdk_over_loopback_sends_damping_when_no_robot_answers():
+    adapter, robot = _loopback_adapter(dry_run=False)
+    reason = adapter.run(0.04)  # 20 ticks at 500 Hz
+    packets = _received(robot)
+    assert "no LowState" in reason and adapter.controller.phase == "damping"
+    assert len(packets) == adapter.sent == 20 and len({len(p) for p in packets}) == 1
+    assert all(adapter.cmd.motorCmd[i].Kp == 0.0 for i in range(12))
+
+
+def test_sdk_dry_run_sends_nothing():
+    adapter, robot = _loopback_adapter(dry_run=True)
+    adapter.run(0.02)
+    assert adapter.sent == 0 and _received(robot) == []
+
+
+def test_a_non_finite_policy_output_trips_instead_of_commanding():
+    ctl, backend = make()
+    for k in range(12):
+        ctl(state(k + 1, go1.Q_NOMINAL))
+    backend.action = np.nan
+    calls = backend.calls
+    while backend.calls == calls:  # up to the next policy tick
+        out = ctl(state(20 + ctl.ticks, go1.Q_NOMINAL))
+    assert ctl.phase == "damping" and "non-finite action" in ctl.trip_reason and np.all(out.kp == 0)
