@@ -10,3 +10,4 @@ mkdir -p benchmarks/results
 "$BIN/forceloco" bench learn --envs 4096 --steps 24 --json benchmarks/results/ppo_update.json
 "$BIN/forceloco" bench train --envs 1024 --iterations 5 --json benchmarks/results/train_iteration.json
 "$BIN/forceloco" bench precision --envs 256 --iterations 40 --json benchmarks/results/precision.json
+"$BIN/forceloco" bench deploy --checkpoint checkpoints/ours --steps 5000 --json benchmarks/results/deploy_tick.json

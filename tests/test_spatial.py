@@ -43,3 +43,10 @@ def test_force_samples_are_isotropic_and_bounded():
 def test_pushes_are_planar_and_bounded():
     dv = disturbances.sample_push(np.random.default_rng(0), 10000, 1.0)
     assert np.all(dv[:, 2] == 0) and np.linalg.norm(dv, axis=1).max() <= 1.0
+
+
+def test_projected_gravity_from_quaternion_matches_rotation_matrix():
+    q = np.random.default_rng(1).normal(size=(50, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    want = spatial.projected_gravity(spatial.quat_to_rotmat(q))
+    np.testing.assert_allclose(spatial.projected_gravity_quat(q), want, atol=1e-12)

@@ -17,7 +17,7 @@ import numpy as np
 from forceloco.deploy.layout import LAYOUT_FILE, MODEL_FILE, check_layout
 from forceloco.env import layout
 from forceloco.env.observations import History, policy_obs
-from forceloco.env.spatial import projected_gravity, quat_to_rotmat
+from forceloco.env.spatial import projected_gravity_quat
 from forceloco.robot import go1
 
 
@@ -50,11 +50,11 @@ class Output:
     force: np.ndarray
 
 
-def _vector(name: str, value: Any, size: int) -> np.ndarray:
+def _vector(name: str, value: Any, size: int, finite: bool = True) -> np.ndarray:
     arr = np.asarray(value, dtype=np.float64)
     if arr.shape != (size,):
         raise InputError(f"{name} must have shape ({size},), got {arr.shape}")
-    if not np.isfinite(arr).all():
+    if finite and not np.isfinite(arr).all():
         raise InputError(f"{name} is not finite: {arr}")
     return arr
 
@@ -70,7 +70,7 @@ def reading_gravity(reading: Reading) -> np.ndarray:
         norm = np.linalg.norm(q)
         if not 0.9 < norm < 1.1:
             raise InputError(f"quaternion must be a unit quaternion (w, x, y, z), its norm is {norm:.3f}")
-        g = projected_gravity(quat_to_rotmat(q[None] / norm))[0]
+        return projected_gravity_quat(q[None] / norm)[0]
     return g / np.linalg.norm(g)
 
 
@@ -125,15 +125,25 @@ class Runtime:
 
     def observe(self, reading: Reading, command: np.ndarray) -> np.ndarray:
         """o_t (45,) float32 from a reading, the previous action and the command (v_x, v_y, ω_z)."""
+        fields = {
+            "gyro": _vector("gyro", reading.gyro, 3, finite=False),
+            "joint_pos": _vector("joint_pos", reading.joint_pos, go1.NUM_JOINTS, finite=False),
+            "joint_vel": _vector("joint_vel", reading.joint_vel, go1.NUM_JOINTS, finite=False),
+            "command": _vector("command", command, 3, finite=False),
+        }
+        gravity = reading_gravity(reading)
         obs = policy_obs(
-            _vector("gyro", reading.gyro, 3)[None],
-            reading_gravity(reading)[None],
-            _vector("joint_pos", reading.joint_pos, go1.NUM_JOINTS)[None],
-            _vector("joint_vel", reading.joint_vel, go1.NUM_JOINTS)[None],
+            fields["gyro"][None],
+            gravity[None],
+            fields["joint_pos"][None],
+            fields["joint_vel"][None],
             self.last_action[None],
-            _vector("command", command, 3)[None],
-        )
-        return obs[0].astype(np.float32)
+            fields["command"][None],
+        )[0]
+        if not np.isfinite(obs).all():  # one check on the tick's path; name the field only on failure
+            bad = next(name for name, value in fields.items() if not np.isfinite(value).all())
+            raise InputError(f"{bad} is not finite: {fields[bad]}")
+        return obs.astype(np.float32)
 
     def infer(self, obs: np.ndarray, history: np.ndarray) -> dict[str, np.ndarray]:
         """Run the graph on a batch: obs (B, 45), history (B, 450) → action, velocity, force."""
@@ -147,17 +157,18 @@ class Runtime:
                 raise InputError(f"{name} is not finite")
         if obs.shape[0] != history.shape[0]:
             raise InputError(f"obs and history batch sizes differ: {obs.shape[0]} vs {history.shape[0]}")
-        action, velocity, force = self.backend(
-            obs.astype(np.float32, copy=False), history.astype(np.float32, copy=False)
-        )
+        return self._run(obs.astype(np.float32, copy=False), history.astype(np.float32, copy=False))
+
+    def _run(self, obs: np.ndarray, history: np.ndarray) -> dict[str, np.ndarray]:
+        action, velocity, force = self.backend(obs, history)
         return {"action": action, "velocity": velocity, "force": force}
 
     def step(self, reading: Reading, command: np.ndarray) -> Output:
         """One 50 Hz tick: update the history newest first, infer, return targets and estimates."""
-        obs = self.observe(reading, command)
-        history = self.history.push(obs[None], np.array([not self._started]))
+        obs = self.observe(reading, command)[None]  # validated: finite, (1, 45)
+        history = self.history.push(obs, None if self._started else np.ones(1, dtype=bool))
         self._started = True
-        out = self.infer(obs[None], history)
+        out = self._run(obs, history)
         action = out["action"][0].astype(np.float64)
         if not np.isfinite(action).all():
             raise InputError("the model returned a non-finite action; refusing to command the joints")

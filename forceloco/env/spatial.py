@@ -36,6 +36,12 @@ def projected_gravity(rot: np.ndarray) -> np.ndarray:
     return -rot[:, 2, :]
 
 
+def projected_gravity_quat(quat: np.ndarray) -> np.ndarray:
+    """Projected gravity (N, 3) straight from unit quaternions (N, 4) wxyz: −(third row of R)."""
+    w, x, y, z = (quat[:, i] for i in range(4))
+    return -np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=1)
+
+
 def yaw(rot: np.ndarray) -> np.ndarray:
     """Heading angle (N,), rad, of the base x-axis about world z."""
     return np.arctan2(rot[:, 1, 0], rot[:, 0, 0])
