@@ -260,3 +260,24 @@ def test_bench_deploy_runs(tmp_path):
     result = json.loads(out.read_text())
     assert set(result["backends"]) == {"torch eager", "onnxruntime"}
     assert result["backends"]["onnxruntime"]["median_us"] > 0
+
+
+def test_leash_video(exported, tmp_path):
+    cli.main(
+        [
+            "leash",
+            "--onnx",
+            str(exported),
+            "--path",
+            "straight",
+            "--seconds",
+            "1",
+            "--out",
+            str(tmp_path),
+            "--video",
+        ]
+    )
+    import imageio.v2 as imageio
+
+    frames = list(imageio.get_reader(tmp_path / "leash.mp4"))
+    assert len(frames) == 25 and frames[0].shape == (360, 480, 3)

@@ -76,8 +76,10 @@ def leash_trial(
 
         def on_tick(sim: SimGo1, row: dict) -> None:
             if round(row["t"] / 0.02) % 2 == 0:  # 25 fps
+                rot = sim.rot
+                tether = (sim.base_point(leash.tether.attach_base), row["handle"])
                 frames.append(
-                    renderer.frame(sim.data.qpos, sim.rot @ row["force_true"], sim.rot @ row["force_est"])
+                    renderer.frame(sim.data.qpos, rot @ row["force_true"], rot @ row["force_est"], tether)
                 )
 
     try:

@@ -13,6 +13,7 @@ ARROW_M_PER_N = 0.01  # arrow length per newton of force
 ARROW_LIFT = np.array([0.0, 0.0, 0.15])  # arrows start above the trunk so the body never hides them
 ARROW_RGBA = np.array([0.95, 0.25, 0.1, 1.0], dtype=np.float32)
 ESTIMATE_RGBA = np.array([0.1, 0.6, 0.95, 1.0], dtype=np.float32)
+TETHER_RGBA = np.array([0.85, 0.85, 0.8, 1.0], dtype=np.float32)
 
 
 class RenderError(RuntimeError):
@@ -47,9 +48,11 @@ class Go1Renderer:
         qpos: np.ndarray,
         force_world: np.ndarray | None = None,
         estimate_world: np.ndarray | None = None,
+        tether: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> np.ndarray:
         """RGB image (H, W, 3) uint8 of state `qpos`; forces (3,) N, world frame, as arrows
-        from just above the trunk (applied: orange; estimated: blue)."""
+        from just above the trunk (applied: orange; estimated: blue); `tether` (start, end)
+        world points, m, as a thin grey line (the leash)."""
         self.data.qpos[:] = qpos
         mujoco.mj_forward(self.model, self.data)
         self._renderer.update_scene(self.data, camera=self.camera)
@@ -57,17 +60,22 @@ class Go1Renderer:
         for force, rgba in ((force_world, ARROW_RGBA), (estimate_world, ESTIMATE_RGBA)):
             if force is not None and np.linalg.norm(force) > 1e-3:
                 self._add_arrow(start, start + ARROW_M_PER_N * np.asarray(force), rgba)
+        if tether is not None:
+            self._add_connector(mujoco.mjtGeom.mjGEOM_CAPSULE, 0.004, *tether, TETHER_RGBA)
         return self._renderer.render()
 
     def _add_arrow(self, start: np.ndarray, end: np.ndarray, rgba: np.ndarray) -> None:
+        self._add_connector(mujoco.mjtGeom.mjGEOM_ARROW, 0.012, start, end, rgba)
+
+    def _add_connector(
+        self, kind, width: float, start: np.ndarray, end: np.ndarray, rgba: np.ndarray
+    ) -> None:
         scene = self._renderer.scene
         if scene.ngeom >= scene.maxgeom:
             return
         geom = scene.geoms[scene.ngeom]
-        mujoco.mjv_initGeom(
-            geom, mujoco.mjtGeom.mjGEOM_ARROW, np.zeros(3), np.zeros(3), np.eye(3).ravel(), rgba
-        )
-        mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_ARROW, 0.012, start, end)
+        mujoco.mjv_initGeom(geom, kind, np.zeros(3), np.zeros(3), np.eye(3).ravel(), rgba)
+        mujoco.mjv_connector(geom, kind, width, np.asarray(start, float), np.asarray(end, float))
         scene.ngeom += 1
 
     def close(self) -> None:
