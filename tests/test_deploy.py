@@ -271,7 +271,7 @@ def test_leash_video(exported, tmp_path):
             "--path",
             "straight",
             "--seconds",
-            "1",
+            "2.5",
             "--out",
             str(tmp_path),
             "--video",
@@ -279,5 +279,6 @@ def test_leash_video(exported, tmp_path):
     )
     import imageio.v2 as imageio
 
-    frames = list(imageio.get_reader(tmp_path / "leash.mp4"))
-    assert len(frames) == 25 and frames[0].shape == (360, 480, 3)
+    reader = imageio.get_reader(str(tmp_path / "leash.mp4"))
+    assert reader.count_frames() == 63 and reader.get_data(0).shape == (360, 480, 3)  # 25 fps
+    reader.close()

@@ -30,6 +30,11 @@ def _wrap(angle: np.ndarray) -> np.ndarray:
 def summarize(result: dict[str, np.ndarray]) -> dict[str, float | bool]:
     """Tracking score E_vel, mean force RMSE (N) and, when leashed, heading and path errors."""
     after = result["t"] >= SETTLE_S
+    if not after.any():
+        raise ValueError(
+            f"the run ended at {result['t'][-1] + 0.02:.2f} s, before the {SETTLE_S:g} s that metrics skip; "
+            "give --seconds above that" + (" (the robot fell)" if result["fell"] else "")
+        )
     cmd, vel = result["command"][after, None], result["velocity"][after, None]
     summary: dict[str, float | bool] = {
         "fell": bool(result["fell"]),
