@@ -80,3 +80,20 @@ def test_learn_benchmark_against_rsl_rl(tmp_path):
     learn.run(num_envs=64, steps=4, json_path=out)
     result = json.loads(out.read_text())
     assert result["rsl_rl_lib_s"] > 0 and result["forceloco_bf16_s"] > 0
+
+
+def test_fall_details_find_the_last_command_change():
+    dt = 0.02
+    commands = np.zeros((10, 2, 3))
+    commands[:, :, 0] = 1.0
+    commands[4:, 0] = [-1.0, 0.5, 0.0]  # robot 0: command changes before step 4, falls at step 6
+    details = check.fall_details(commands, np.array([6, -1]), dt)
+    assert details == [
+        {
+            "robot": 0,
+            "time_s": 0.14,
+            "since_command_change_s": 0.06,
+            "command_before": [1.0, 0.0, 0.0],
+            "command_after": [-1.0, 0.5, 0.0],
+        }
+    ]

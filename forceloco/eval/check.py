@@ -46,7 +46,28 @@ def walking(controller: Controller, robots: int, seconds: float, seed: int) -> d
         "e_vel": e_vel,
         "e_vel_standing_still": metrics.pooled_score([still]),
         "falls": int(res.fell.sum()),
+        "fall_details": fall_details(cmd, res.fall_step[0], env.dt),
     }
+
+
+def fall_details(commands: np.ndarray, fall_step: np.ndarray, dt: float) -> list[dict]:
+    """Per fallen robot: when (s), how long after its last command change (s), and the
+    commands before and after that change; commands (T, N, 3) as given before each step."""
+    out = []
+    for i in np.flatnonzero(fall_step >= 0):
+        t = int(fall_step[i])
+        changes = np.flatnonzero(np.any(commands[1 : t + 1, i] != commands[:t, i], axis=1)) + 1
+        k = int(changes[-1]) if changes.size else 0
+        out.append(
+            {
+                "robot": int(i),
+                "time_s": round((t + 1) * dt, 2),
+                "since_command_change_s": round((t + 1 - k) * dt, 2),
+                "command_before": commands[max(k - 1, 0), i].round(2).tolist(),
+                "command_after": commands[k, i].round(2).tolist(),
+            }
+        )
+    return out
 
 
 def force(controller: Controller, robots: int, seconds: float, seed: int) -> dict:
@@ -97,6 +118,11 @@ def check(
         f"E_vel {walk['e_vel']:.3f} (standing still: {walk['e_vel_standing_still']:.3f}; "
         f"bar ≤ {WALK_E_VEL_MAX}), falls {walk['falls']}"
     )
+    for f in walk["fall_details"]:
+        print(
+            f"    fall: robot {f['robot']} at {f['time_s']:.2f} s, {f['since_command_change_s']:.2f} s after "
+            f"its command changed from {f['command_before']} to {f['command_after']}"
+        )
     if rmse:
         cells = ", ".join(f"{k} {v:.2f}" for k, v in rmse.items())
         print(

@@ -31,6 +31,7 @@ class Rollout:
     d_force_contact: np.ndarray  # the model-free quasi-static estimate from foot contact forces
     traces: dict[str, np.ndarray] = field(default_factory=dict)
     fell: np.ndarray | None = None  # (C, R) bool: robot fell or overturned at least once
+    fall_step: np.ndarray | None = None  # (C, R) int: step of the first fall, −1 if none
 
     @property
     def time(self) -> np.ndarray:
@@ -80,7 +81,7 @@ def run(
     traces = {k: np.full((steps, conditions, 3), np.nan) for k in names}
     traces["height"] = np.zeros(shape)
     traces["pitch"] = np.zeros(shape)
-    fell = np.zeros(n, dtype=bool)
+    fall_step = np.full(n, -1)
     cmd_slice = layout.POLICY.slice("command")
 
     def grouped(x: np.ndarray) -> np.ndarray:
@@ -113,10 +114,11 @@ def run(
         traces["contact_estimate"][t] = _group_mean(contact, conditions)
         traces["height"][t] = _group_mean(env.backend.qpos[:, 2].copy(), conditions)
         traces["pitch"][t] = _group_mean(_pitch(gravity), conditions)
-        fell |= info["terminated"]
+        fall_step[info["terminated"] & (fall_step < 0)] = t
     return Rollout(
         robots=robots,
         traces=traces,
-        fell=fell.reshape(conditions, robots),
+        fell=(fall_step >= 0).reshape(conditions, robots),
+        fall_step=fall_step.reshape(conditions, robots),
         **out,
     )
