@@ -71,6 +71,7 @@ def train(
     seed: int | None = None,
     run_name: str | None = None,
     resume: str | None = None,
+    env: Annotated[list[str], tyro.conf.UseAppendAction] = [],  # noqa: B006 (tyro reads the default)
     log_root: Path = Path("logs"),
     progress: bool = True,
 ) -> None:
@@ -84,10 +85,12 @@ def train(
         seed: override the seed.
         run_name: run folder name under --log-root (default <variant>_<preset>_s<seed>).
         resume: continue this run (a folder name under --log-root, or a path).
+        env: env config override KEY=VALUE (dotted keys, JSON values; repeat the flag), e.g.
+            --env commands.resample_s=5; with --resume, merged into the run's overrides.
         log_root: where run folders live.
         progress: show a progress bar.
     """
-    from forceloco.train.config import preset_config
+    from forceloco.train.config import parse_overrides, preset_config
     from forceloco.train.runner import resume as resume_run
     from forceloco.train.runner import train as train_run
 
@@ -98,9 +101,11 @@ def train(
                 f"no run folder {run_dir} to resume; runs in {log_root}: "
                 + ", ".join(sorted(p.name for p in log_root.glob("*")))
             )
-        last = resume_run(run_dir, iterations, progress)
+        last = resume_run(run_dir, iterations, progress, parse_overrides(env))
     else:
-        cfg = preset_config(preset, variant=variant, num_envs=envs, iterations=iterations, seed=seed)
+        cfg = preset_config(
+            preset, variant=variant, num_envs=envs, iterations=iterations, seed=seed, env=parse_overrides(env)
+        )
         run_dir = log_root / (run_name or f"{cfg.variant}_{cfg.preset}_s{cfg.seed}")
         last = train_run(cfg, run_dir, progress)
     print(f"last checkpoint: {last}")

@@ -79,3 +79,30 @@ def test_slim_checkpoint_loads_for_inference_but_not_for_resume(ours_run, tmp_pa
     runner = Runner(preset_config("smoke"), tmp_path / "r")
     with pytest.raises(checkpoint.CheckpointError, match="slim"):
         runner.restore(ckpt)
+
+
+def test_env_overrides_parse_merge_and_reach_the_env(tmp_path):
+    from forceloco.config import ConfigError
+    from forceloco.train.config import merge, parse_overrides
+    from forceloco.train.runner import Runner
+
+    env = parse_overrides(["commands.resample_s=5", "disturbances.pushes=false", "episode_s=10"])
+    assert env == {"commands": {"resample_s": 5}, "disturbances": {"pushes": False}, "episode_s": 10}
+    assert merge({"commands": {"standing_share": 0.2}}, env)["commands"] == {
+        "standing_share": 0.2,
+        "resample_s": 5,
+    }
+    with pytest.raises(ValueError, match="KEY=VALUE"):
+        parse_overrides(["resample_s"])
+    runner = Runner(preset_config("smoke", env=env), tmp_path / "run")
+    assert runner.env.cfg.commands.resample_s == 5 and runner.env.max_steps == 500
+    with pytest.raises(ConfigError, match="resample_s"):
+        Runner(preset_config("smoke", env={"commands": {"resample": 5}}), tmp_path / "bad")
+
+
+def test_resume_with_env_overrides_saves_them(ours_run):
+    import json
+
+    resume(ours_run, iterations=8, progress=False, env={"commands": {"resample_s": 5.0}})
+    assert checkpoint.load(ours_run)["config"]["env"] == {"commands": {"resample_s": 5.0}}
+    assert json.loads((ours_run / "config.json").read_text())["env"]["commands"]["resample_s"] == 5.0

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 from forceloco.algo.ppo import PPOConfig
 
@@ -28,6 +29,8 @@ class TrainConfig:
     nthread: int = 0  # physics threads (0 = all CPUs)
     torch_threads: int = 0  # 0 = all CPUs
     ppo: PPOConfig = field(default_factory=PPOConfig)
+    #: overrides of the train-mode EnvConfig, nested by dict, e.g. {"commands": {"resample_s": 5.0}}
+    env: dict[str, Any] = field(default_factory=dict)
 
 
 PRESETS: dict[str, dict] = {
@@ -45,3 +48,35 @@ def preset_config(preset: Preset, **changes) -> TrainConfig:
         raise ValueError(f"unknown preset {preset!r}; choose one of {', '.join(PRESETS)}")
     base = dataclasses.replace(TrainConfig(), preset=preset, **PRESETS[preset])
     return dataclasses.replace(base, **{k: v for k, v in changes.items() if v is not None})
+
+
+def parse_overrides(items: list[str]) -> dict[str, Any]:
+    """Nested overrides from KEY=VALUE strings with dotted keys; values are JSON (else strings).
+
+    ``["commands.resample_s=5", "disturbances.pushes=false"]`` →
+    ``{"commands": {"resample_s": 5}, "disturbances": {"pushes": False}}``."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, raw = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"override {item!r} must look like KEY=VALUE (e.g. commands.resample_s=5)")
+        try:
+            value = json.loads(raw)
+        except json.JSONDecodeError:
+            value = raw
+        *parents, leaf = key.split(".")
+        node = out
+        for name in parents:
+            node = node.setdefault(name, {})
+        node[leaf] = value
+    return out
+
+
+def merge(base: dict[str, Any], changes: dict[str, Any]) -> dict[str, Any]:
+    """`base` updated by `changes`, nested dicts merged key by key."""
+    out = dict(base)
+    for key, value in changes.items():
+        out[key] = (
+            merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+        )
+    return out

@@ -19,7 +19,7 @@ from forceloco.config import to_dict
 from forceloco.env import layout
 from forceloco.nets.actor_critic import ActorCritic
 from forceloco.train import checkpoint
-from forceloco.train.config import TrainConfig
+from forceloco.train.config import TrainConfig, merge
 from forceloco.train.logger import RunLogger
 
 
@@ -31,6 +31,7 @@ def to_inputs(obs: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
 def config_from_dict(data: dict) -> TrainConfig:
     data = dict(data)
     data["ppo"] = PPOConfig(**data["ppo"])
+    data.setdefault("env", {})  # runs from before env overrides existed
     return TrainConfig(**data)
 
 
@@ -43,7 +44,9 @@ class Runner:
         threads = cfg.torch_threads or torch.get_num_threads()
         torch.set_num_threads(threads)
         torch.manual_seed(cfg.seed)
-        self.env = forceloco.make_env(cfg.num_envs, seed=cfg.seed, mode="train", nthread=cfg.nthread)
+        self.env = forceloco.make_env(
+            cfg.num_envs, seed=cfg.seed, mode="train", nthread=cfg.nthread, **cfg.env
+        )
         self.policy = ActorCritic(cfg.variant, cfg.init_std, cfg.freeze_normalizers_after)
         self.ppo = PPO(self.policy, cfg.ppo, seed=cfg.seed)
         self.storage = RolloutStorage(
@@ -207,12 +210,17 @@ def train(cfg: TrainConfig, run_dir: Path, progress: bool = True) -> Path:
     return Runner(cfg, run_dir).train(progress)
 
 
-def resume(run_dir: Path, iterations: int | None = None, progress: bool = True) -> Path:
-    """Continue the run in `run_dir` from its last checkpoint (optionally to more iterations)."""
+def resume(
+    run_dir: Path, iterations: int | None = None, progress: bool = True, env: dict | None = None
+) -> Path:
+    """Continue the run in `run_dir` from its last checkpoint (optionally to more iterations,
+    optionally with further env overrides, merged into the run's and saved with it)."""
     ckpt = checkpoint.load(checkpoint.latest(run_dir))
     cfg = config_from_dict(ckpt["config"])
     if iterations is not None:
         cfg = dataclasses.replace(cfg, iterations=iterations)
+    if env:
+        cfg = dataclasses.replace(cfg, env=merge(cfg.env, env))
     runner = Runner(cfg, run_dir)
     runner.restore(ckpt)
     return runner.train(progress)
