@@ -214,10 +214,8 @@ def _runtime(checkpoint: Path | None, onnx: Path | None):
     if onnx is not None:
         return Runtime.load(onnx)
     from forceloco.deploy.export import load_module, onnx_bytes
-    from forceloco.deploy.layout import deploy_layout
 
-    module, digest = load_module(checkpoint)
-    spec = deploy_layout(module.policy.variant, module.estimates, str(checkpoint), digest)
+    module, spec = load_module(checkpoint)
     return Runtime(onnx_bytes(module), spec)
 
 

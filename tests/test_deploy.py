@@ -1,5 +1,6 @@
 """ONNX export, the torch-free runtime, the single-robot sim and sim-to-sim, leash trials."""
 
+import hashlib
 import json
 import subprocess
 import sys
@@ -49,8 +50,8 @@ def test_export_is_one_self_contained_file_with_its_layout(exported):
     assert [s["name"] for s in spec["obs"]["segments"]] == list(layout.POLICY.names)
     assert spec["kp"] == 30.0 and spec["kd"] == 1.0 and spec["action_scale"] == 0.2
     assert spec["command_limits"] == [1.5, 1.0, 1.0]
-    _, digest = load_module(SHIPPED)
-    assert spec["checkpoint_sha256"] == digest
+    digest = hashlib.sha256((SHIPPED / "model.pt").read_bytes()).hexdigest()
+    assert spec["checkpoint_sha256"] == load_module(SHIPPED)[1]["checkpoint_sha256"] == digest
 
 
 def test_onnx_matches_pytorch(exported):

@@ -11,7 +11,6 @@ import numpy as np
 
 from forceloco.bench.common import report
 from forceloco.deploy.export import load_module, onnx_bytes, torch_backend
-from forceloco.deploy.layout import deploy_layout
 from forceloco.deploy.runtime import Runtime
 from forceloco.deploy.sim import SimGo1
 from forceloco.robot import go1
@@ -36,8 +35,7 @@ def _latencies_us(runtime: Runtime, ticks: int, warmup: int) -> np.ndarray:
 
 
 def run(checkpoint: Path, ticks: int, json_path: Path | None) -> dict:
-    module, digest = load_module(checkpoint)
-    spec = deploy_layout(module.policy.variant, module.estimates, str(checkpoint), digest)
+    module, spec = load_module(checkpoint)
     runtimes = {
         "torch eager": Runtime(torch_backend(module, threads=1), spec),
         "onnxruntime": Runtime(onnx_bytes(module), spec, threads=1),

@@ -53,13 +53,16 @@ class DeployModule(nn.Module):
         return action, nan, nan
 
 
-def load_module(path: Path) -> tuple[DeployModule, str]:
-    """The deploy module of a checkpoint file or folder, and the checkpoint file's SHA-256."""
+def load_module(path: Path) -> tuple[DeployModule, dict]:
+    """The deploy module of a checkpoint file or folder, and its layout JSON (with the
+    checkpoint file's SHA-256)."""
     file = checkpoint.resolve(Path(path))
     ckpt = checkpoint.load(file)
     policy = ActorCritic(ckpt["variant"])
     policy.load_state_dict(ckpt["model"])
-    return DeployModule(policy), hashlib.sha256(file.read_bytes()).hexdigest()
+    module = DeployModule(policy)
+    digest = hashlib.sha256(file.read_bytes()).hexdigest()
+    return module, deploy_layout(policy.variant, module.estimates, str(path), digest)
 
 
 def onnx_bytes(module: DeployModule) -> bytes:
@@ -82,10 +85,9 @@ def onnx_bytes(module: DeployModule) -> bytes:
 
 def export(path: Path, out: Path) -> Path:
     """Write out/model.onnx and out/layout.json for the checkpoint at `path`; return `out`."""
-    module, digest = load_module(path)
+    module, spec = load_module(path)
     out.mkdir(parents=True, exist_ok=True)
     (out / MODEL_FILE).write_bytes(onnx_bytes(module))
-    spec = deploy_layout(module.policy.variant, module.estimates, str(path), digest)
     (out / LAYOUT_FILE).write_text(json.dumps(spec, indent=2) + "\n")
     return out
 

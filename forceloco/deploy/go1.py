@@ -59,6 +59,10 @@ class LowReading:
     gyro: np.ndarray
     tick: int
 
+    def reading(self) -> Reading:
+        """The runtime's view of this state."""
+        return Reading(self.joint_pos, self.joint_vel, self.gyro, quaternion=self.quaternion)
+
 
 @dataclass(frozen=True)
 class MotorTargets:
@@ -90,10 +94,10 @@ class LowLevelController:
         self._last_tick = r.tick
         if self._same_tick > self.cfg.stale_ticks:
             return f"state older than {self.cfg.stale_ticks} ticks (no new LowState)"
-        norm = np.linalg.norm(r.quaternion)
-        if not 0.9 < norm < 1.1:
-            return f"invalid IMU quaternion (norm {norm:.2f})"
-        g = reading_gravity(Reading(r.joint_pos, r.joint_vel, r.gyro, quaternion=r.quaternion))
+        try:
+            g = reading_gravity(r.reading())
+        except InputError as err:
+            return f"invalid IMU reading: {err}"
         tilt = np.degrees(np.arccos(np.clip(-g[2], -1.0, 1.0)))
         if tilt > self.cfg.tilt_limit_deg:
             return f"tilt {tilt:.0f}° > {self.cfg.tilt_limit_deg:.0f}°"
@@ -111,24 +115,25 @@ class LowLevelController:
         )
 
     def __call__(self, r: LowReading) -> MotorTargets:
-        if self.phase == "damping":  # latched
-            self.ticks += 1
-            return self.damping()
+        targets = self._targets(r)
+        self.ticks += 1
+        return targets
+
+    def _targets(self, r: LowReading) -> MotorTargets:
         if self.phase == "waiting":
             # no LowState yet (the SDK's empty state has tick 0 and a zero quaternion): stay passive
             if r.tick == 0 and not np.any(r.quaternion):
-                self.ticks += 1
-                if self.ticks * LOW_DT > self.cfg.connect_timeout_s:
+                if (self.ticks + 1) * LOW_DT > self.cfg.connect_timeout_s:
                     self.trip(f"no LowState received within {self.cfg.connect_timeout_s:g} s")
                 return self.damping()
             self.phase = "soft_start"
             self._start_tick = self.ticks
-        reason = self.check(r)
-        if reason is not None:
-            self.trip(reason)
-            self.ticks += 1
+        if self.phase != "damping":  # a trip is latched: no more checks
+            reason = self.check(r)
+            if reason is not None:
+                self.trip(reason)
+        if self.phase == "damping":
             return self.damping()
-        n = go1.NUM_JOINTS
         if self.phase == "soft_start":
             if self._q_start is None:
                 self._q_start = r.joint_pos.copy()
@@ -141,14 +146,12 @@ class LowLevelController:
                 self.runtime.reset()
         elif (self.ticks - self._policy_start) % POLICY_EVERY == 0:
             t = (self.ticks - self._policy_start) * LOW_DT
-            reading = Reading(r.joint_pos, r.joint_vel, r.gyro, quaternion=r.quaternion)
             try:
-                self._q_des = self.runtime.step(reading, self.command(t)).q_des
+                self._q_des = self.runtime.step(r.reading(), self.command(t)).q_des
             except InputError as err:
                 self.trip(f"runtime refused the tick: {err}")
-                self.ticks += 1
                 return self.damping()
-        self.ticks += 1
+        n = go1.NUM_JOINTS
         return MotorTargets(self._q_des.copy(), np.zeros(n), np.full(n, self.cfg.kp), np.full(n, self.cfg.kd))
 
 

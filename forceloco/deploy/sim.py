@@ -13,15 +13,18 @@ import mujoco
 import numpy as np
 
 from forceloco.deploy.runtime import Reading, Runtime
+from forceloco.env.config import EnvConfig
 from forceloco.env.spatial import projected_gravity, quat_to_rotmat, to_base, yaw
+from forceloco.env.terminations import overturned
 from forceloco.eval.payload import add_payload
 from forceloco.interaction.leash import leash_command, trained_limits
 from forceloco.interaction.tether import HandlePath, Tether
 from forceloco.robot import go1
 from forceloco.robot.model import Contacts, build_spec, model_index, with_home_pose
 
-START_HEIGHT = 0.30  # m, base height at reset (the robot drops onto its feet)
-TILT_LIMIT = -0.5  # projected gravity z above this: overturned (SPEC §1)
+#: reset height and tilt limit as in the env (SPEC §1)
+ENV_DEFAULTS = EnvConfig()
+MIN_HEIGHT = 0.1  # m: a base below this has fallen (the env detects falls by trunk contact)
 
 
 class SimGo1:
@@ -43,7 +46,7 @@ class SimGo1:
 
     def reset(self) -> None:
         mujoco.mj_resetDataKeyframe(self.model, self.data, 0)
-        self.data.qpos[2] = START_HEIGHT
+        self.data.qpos[2] = ENV_DEFAULTS.reset_height
         mujoco.mj_forward(self.model, self.data)
 
     @property
@@ -69,7 +72,8 @@ class SimGo1:
         return self.data.qpos[:3] + self.rot @ np.asarray(point_base)
 
     def overturned(self) -> bool:
-        return bool(projected_gravity(self.rot[None])[0, 2] > TILT_LIMIT or self.data.qpos[2] < 0.1)
+        gravity = projected_gravity(self.rot[None])
+        return bool(overturned(gravity, ENV_DEFAULTS.tilt_limit)[0] or self.data.qpos[2] < MIN_HEIGHT)
 
     def tick(
         self, q_des: np.ndarray, external: Callable[[SimGo1], tuple[np.ndarray, np.ndarray]] | None = None
@@ -120,21 +124,9 @@ def simulate(
     if leash is not None:
         leash.origin = sim.data.qpos[:2].copy()
     steps = round(seconds / go1.CONTROL_DT)
-    log: dict[str, list] = {
-        k: []
-        for k in (
-            "t",
-            "pos",
-            "yaw",
-            "velocity",
-            "yaw_rate",
-            "command",
-            "force_true",
-            "force_est",
-            "velocity_est",
-            "handle",
-        )
-    }
+    if steps < 1:
+        raise ValueError(f"seconds must cover at least one {go1.CONTROL_DT} s tick, got {seconds}")
+    log: dict[str, list] = {}
     cmd = np.zeros(3) if command is None else np.asarray(command, dtype=float)
     estimate = np.zeros(3)
     fell = False
@@ -163,7 +155,7 @@ def simulate(
             "handle": leash.path.handle(t, leash.origin) if leash is not None else np.full(3, np.nan),
         }
         for key, value in row.items():
-            log[key].append(value)
+            log.setdefault(key, []).append(value)
         if on_tick is not None:
             on_tick(sim, row)
         sim.tick(out.q_des, leash.external if leash is not None else None)

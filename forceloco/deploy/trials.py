@@ -13,12 +13,13 @@ from forceloco.deploy.sim import Leash, SimGo1, simulate
 from forceloco.eval import metrics
 from forceloco.interaction.heading import THRESHOLD, heading_reference
 from forceloco.interaction.tether import HandlePath, PathName, distance_to_path
+from forceloco.robot import go1
 from forceloco.robot.model import Contacts
 
 SETTLE_S = 2.0  # s: metrics skip the start (the robot drops onto its feet)
 #: the two physics settings a sim-to-sim check compares: (contacts, physics dt s)
 PHYSICS: dict[str, tuple[Contacts, float]] = {
-    "training": ("training", 0.005),
+    "training": ("training", go1.PHYSICS_DT),
     "menagerie": ("menagerie", 0.002),
 }
 
@@ -30,15 +31,16 @@ def _wrap(angle: np.ndarray) -> np.ndarray:
 def summarize(result: dict[str, np.ndarray]) -> dict[str, float | bool]:
     """Tracking score E_vel, mean force RMSE (N) and, when leashed, heading and path errors."""
     after = result["t"] >= SETTLE_S
+    seconds = float(result["t"][-1] + go1.CONTROL_DT)
     if not after.any():
         raise ValueError(
-            f"the run ended at {result['t'][-1] + 0.02:.2f} s, before the {SETTLE_S:g} s that metrics skip; "
+            f"the run ended at {seconds:.2f} s, before the {SETTLE_S:g} s that metrics skip; "
             "give --seconds above that" + (" (the robot fell)" if result["fell"] else "")
         )
     cmd, vel = result["command"][after, None], result["velocity"][after, None]
     summary: dict[str, float | bool] = {
         "fell": bool(result["fell"]),
-        "seconds": float(result["t"][-1] + 0.02),
+        "seconds": seconds,
         "e_vel": metrics.pooled_score([metrics.d_vel(cmd, vel, result["yaw_rate"][after, None])]),
         "force_rmse_n": float(
             np.mean(metrics.d_force(result["force_est"][after, None], result["force_true"][after, None]))
@@ -62,7 +64,7 @@ def leash_trial(
     path: PathName,
     seconds: float,
     contacts: Contacts = "training",
-    timestep: float = 0.005,
+    timestep: float = go1.PHYSICS_DT,
     payload_kg: float = 0.0,
     frames: list[np.ndarray] | None = None,
 ) -> dict[str, np.ndarray]:
@@ -80,7 +82,7 @@ def leash_trial(
         renderer = Go1Renderer()
 
         def on_tick(sim: SimGo1, row: dict) -> None:
-            if round(row["t"] / 0.02) % 2 == 0:  # 25 fps
+            if round(row["t"] / go1.CONTROL_DT) % 2 == 0:  # every other tick: 25 fps
                 rot = sim.rot
                 tether = (sim.base_point(leash.tether.attach_base), row["handle"])
                 frames.append(

@@ -57,15 +57,12 @@ class ModelIndex:
     foot_vel_sensor: np.ndarray  # (4, 3) sensordata indices, world-frame foot velocities (m/s)
 
 
-def _set_physics_options(spec: mujoco.MjSpec, timestep: float) -> None:
-    spec.option.timestep = timestep
+def _set_training_solver(spec: mujoco.MjSpec) -> None:
     spec.option.cone = mujoco.mjtCone.mjCONE_PYRAMIDAL
     # SPEC §1 asks for impratio 1, but with it the soft friction lets a standing Go1 creep
     # 0.13 m/s under a 20 N side force at μ = 0.7; Menagerie's 100 stops the creep
     # (< 1 cm/s) at no measurable cost with pyramidal cones (docs/physics.md)
     spec.option.impratio = IMPRATIO
-    # keep a diverged state (NaN) rather than MuJoCo's silent reset, so the env sees and counts it
-    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
 
 
 def _add_floor(spec: mujoco.MjSpec, visual: bool) -> None:
@@ -170,22 +167,22 @@ def build_spec(
     foot condim 6 with priority, self-collisions) for sim-to-sim checks; joints and actuators
     are the same in both. `timestep` is the physics step, s.
     """
+    if contacts not in ("training", "menagerie"):
+        raise ValueError(f"unknown contact settings {contacts!r}; choose 'training' or 'menagerie'")
     folder = model_dir()
     spec = mujoco.MjSpec.from_file(str(folder / "go1.xml"))
+    spec.option.timestep = timestep
+    # keep a diverged state (NaN) rather than MuJoCo's silent reset, so the env sees and counts it
+    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+    _add_floor(spec, visual)
     if contacts == "training":
-        _set_physics_options(spec, timestep)
-        _add_floor(spec, visual)
+        _set_training_solver(spec)
         _set_collisions(spec, visual)
-    elif contacts == "menagerie":
-        spec.option.timestep = timestep
-        spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
-        _add_floor(spec, visual)
+    else:  # the file's own solver and collisions; the floor collides with every robot geom
         floor = spec.geom(FLOOR)
         floor.contype = floor.conaffinity = 1
         if not visual:
             _strip_meshes(spec)
-    else:
-        raise ValueError(f"unknown contact settings {contacts!r}; choose 'training' or 'menagerie'")
     _set_joints_and_actuators(spec)
     _add_sensors(spec)
     for key in list(spec.keys):
