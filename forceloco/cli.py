@@ -119,6 +119,7 @@ def check(
     force_robots: int = 16,
     seed: int = 0,
     json: Path | None = None,
+    true_estimates: bool = False,
 ) -> None:
     """Does a checkpoint walk (E_vel ≤ 0.2, no falls) and estimate force (RMSE ≤ 5 N at ±30 N)?
 
@@ -128,10 +129,12 @@ def check(
         force_robots: robots per force condition (±30 N along x, y, z).
         seed: evaluation seed.
         json: also write the figures here.
+        true_estimates: diagnostic (ours): feed the actor the simulator's v and ξ instead of
+            the estimated ones, to tell estimation errors from policy errors.
     """
     from forceloco.eval.check import check as run
 
-    run(checkpoint, robots, seconds, force_robots, seed=seed, json_path=json)
+    run(checkpoint, robots, seconds, force_robots, seed=seed, json_path=json, true_estimates=true_estimates)
 
 
 def curves(

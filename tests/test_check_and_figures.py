@@ -97,3 +97,33 @@ def test_fall_details_find_the_last_command_change():
             "command_after": [-1.0, 0.5, 0.0],
         }
     ]
+
+
+def test_true_estimates_replace_only_v_and_xi_in_the_actor_input(smoke_run):
+    import torch
+
+    from forceloco import make_env
+    from forceloco.eval.controller import Controller
+
+    env = make_env(3, seed=2, mode="eval")
+    obs = env.reset()
+    env.set_force(np.array([[0.0, 0.0, -30.0]] * 3))
+    obs, *_ = env.step(np.zeros((3, 12)))
+    normal, true = Controller.load(smoke_run), Controller.load(smoke_run, true_estimates=True)
+    a_normal, e_normal = normal(obs)
+    a_true, e_true = true(obs)
+    np.testing.assert_array_equal(e_true, e_normal)  # the estimator's own figures are reported
+    assert not np.allclose(a_true, a_normal)
+    pol = true.policy
+    with torch.no_grad():
+        x = pol.normalize({k: torch.from_numpy(v) for k, v in obs.items()})
+        z = pol.context(x)[:, 6:]
+        expected = pol.actor(torch.cat([x["policy"], x["targets"], z], dim=-1))
+    np.testing.assert_allclose(a_true, expected.numpy(), rtol=1e-6)
+
+
+def test_true_estimates_refuse_a_variant_without_estimates(tmp_path):
+    run = tmp_path / "dr"
+    train(preset_config("smoke", variant="dr"), run, progress=False)
+    with pytest.raises(SystemExit):
+        cli.main(["check", str(run), "--robots", "2", "--seconds", "0.1", "--true-estimates"])

@@ -95,9 +95,11 @@ def check(
     force_seconds: float = 6.0,
     seed: int = 0,
     json_path: Path | None = None,
+    true_estimates: bool = False,
 ) -> dict:
-    """Print and return the walking and force-estimation figures of a checkpoint."""
-    controller = Controller.load(path)
+    """Print and return the walking and force-estimation figures of a checkpoint
+    (`true_estimates`: the actor gets the simulator's v and ξ, see `Controller`)."""
+    controller = Controller.load(path, true_estimates=true_estimates)
     walk = walking(controller, robots, seconds, seed)
     est = force(controller, force_robots, force_seconds, seed)
     rmse = est["force_rmse_n"]
@@ -105,6 +107,7 @@ def check(
     result = {
         "checkpoint": controller.source,
         "variant": controller.variant,
+        "true_estimates": true_estimates,
         "walking": walk,
         "force": est,
         "pass": {
@@ -112,7 +115,8 @@ def check(
             "estimates_force": worst is not None and worst <= FORCE_RMSE_MAX,
         },
     }
-    print(f"checkpoint {controller.source} ({controller.variant})")
+    given = ", actor given the simulator's v and ξ" if true_estimates else ""
+    print(f"checkpoint {controller.source} ({controller.variant}{given})")
     print(
         f"  walking ({robots} robots, {seconds:.0f} s, full command ranges): "
         f"E_vel {walk['e_vel']:.3f} (standing still: {walk['e_vel_standing_still']:.3f}; "

@@ -14,22 +14,25 @@ from forceloco.train import checkpoint
 class Controller:
     """Maps the env's observation dict to deterministic actions (and [v̂; ξ̂] if estimated)."""
 
-    def __init__(self, policy: ActorCritic, source: str = ""):
+    def __init__(self, policy: ActorCritic, source: str = "", true_estimates: bool = False):
+        """`true_estimates`: feed the actor the simulator's v and ξ instead of the estimated
+        ones (a diagnostic that separates estimation errors from policy errors)."""
         self.policy = policy.eval()
         self.variant = policy.variant
         self.source = source
+        self.true_estimates = true_estimates
 
     @classmethod
-    def load(cls, path: Path, variant: str | None = None) -> Controller:
+    def load(cls, path: Path, variant: str | None = None, true_estimates: bool = False) -> Controller:
         ckpt = checkpoint.load(Path(path), variant)
         policy = ActorCritic(ckpt["variant"])
         policy.load_state_dict(ckpt["model"])
-        return cls(policy, source=str(path))
+        return cls(policy, source=str(path), true_estimates=true_estimates)
 
     @torch.no_grad()
     def __call__(self, obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray | None]:
         """(actions (N, 12), estimates (N, 6) [m/s; N] base frame or None)."""
         raw = {name: torch.from_numpy(value) for name, value in obs.items()}
-        mean, context = self.policy.actor_mean(self.policy.normalize(raw))
+        mean, context = self.policy.actor_mean(self.policy.normalize(raw), self.true_estimates)
         estimates = self.policy.estimates(context)
         return mean.numpy(), None if estimates is None else estimates.numpy()

@@ -48,10 +48,23 @@ class ActorCritic(nn.Module):
         return out
 
     # ---------------------------------------------------------------- heads
-    def actor_mean(self, x: Inputs) -> tuple[torch.Tensor, torch.Tensor]:
-        """(action mean (B, 12), context (B, k)) from normalized inputs."""
+    def actor_mean(self, x: Inputs, true_estimates: bool = False) -> tuple[torch.Tensor, torch.Tensor]:
+        """(action mean (B, 12), context (B, k)) from normalized inputs.
+
+        `true_estimates` (diagnostic, variants that estimate): the actor gets the simulator's
+        normalized [v̄; ξ̄] in place of the estimated ones (z stays); the returned context is
+        still the estimator's own, so its estimates can be scored alongside.
+        """
         context = self.context(x)
-        return self.actor(torch.cat([x["policy"], context.to(x["policy"].dtype)], dim=-1)), context
+        actor_context = context
+        if true_estimates:
+            if not self.context.estimates_targets:
+                raise ValueError(
+                    f"true estimates need a variant that estimates v and ξ (ours), not {self.variant!r}"
+                )
+            size = layout.TARGETS.size
+            actor_context = torch.cat([x["targets"].to(context.dtype), context[:, size:]], dim=-1)
+        return self.actor(torch.cat([x["policy"], actor_context.to(x["policy"].dtype)], dim=-1)), context
 
     def value(self, x: Inputs) -> torch.Tensor:
         return self.critic(x["critic"]).squeeze(-1)
