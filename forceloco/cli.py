@@ -120,6 +120,7 @@ def check(
     seed: int = 0,
     json: Path | None = None,
     true_estimates: bool = False,
+    friction: float | None = None,
 ) -> None:
     """Does a checkpoint walk (E_vel ≤ 0.2, no falls) and estimate force (RMSE ≤ 5 N at ±30 N)?
 
@@ -131,10 +132,21 @@ def check(
         json: also write the figures here.
         true_estimates: diagnostic (ours): feed the actor the simulator's v and ξ instead of
             the estimated ones, to tell estimation errors from policy errors.
+        friction: diagnostic: the walking test's feet-and-floor friction coefficient instead of
+            the evaluation's 0.7.
     """
     from forceloco.eval.check import check as run
 
-    run(checkpoint, robots, seconds, force_robots, seed=seed, json_path=json, true_estimates=true_estimates)
+    run(
+        checkpoint,
+        robots,
+        seconds,
+        force_robots,
+        seed=seed,
+        json_path=json,
+        true_estimates=true_estimates,
+        friction=friction,
+    )
 
 
 def curves(

@@ -1,13 +1,12 @@
 """Package a finished run for committing: slim checkpoint, config, curves, training notes.
 
-python scripts/ship_checkpoint.py logs/ours_cpu_s1 checkpoints/ours --command "forceloco train ..."
+python scripts/ship_checkpoint.py logs/RUN checkpoints/ours --command "forceloco train ..." [--iteration N]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -23,17 +22,22 @@ def main() -> None:
     parser.add_argument("dest", type=Path)
     parser.add_argument("--command", required=True, help="the exact command that trained the run")
     parser.add_argument("--machine", default="2-core x86_64 CPU, no GPU")
+    parser.add_argument("--iteration", type=int, help="ship model_<N>.pt instead of the latest")
     args = parser.parse_args()
 
-    src = checkpoint.latest(args.run)
+    src = checkpoint.latest(args.run) if args.iteration is None else args.run / f"model_{args.iteration}.pt"
     ckpt = checkpoint.load(src)
     args.dest.mkdir(parents=True, exist_ok=True)
     checkpoint.slim(src, args.dest / "model.pt")
-    shutil.copy(args.run / "metrics.csv", args.dest / "metrics.csv")
+    # the run's metrics up to the shipped iteration
+    with open(args.run / "metrics.csv") as f:
+        header, *rows = f.readlines()
+    kept = [row for row in rows if int(row.split(",", 1)[0]) <= ckpt["iteration"]]
+    (args.dest / "metrics.csv").write_text("".join([header, *kept]))
     (args.dest / "config.json").write_text(json.dumps(ckpt["config"], indent=2) + "\n")
     label = ckpt["variant"]
-    training_curves({label: args.run}, args.dest / "training_curves.png", f"{label}: {args.command}")
-    stats = read_csv(args.run / "metrics.csv")
+    training_curves({label: args.dest}, args.dest / "training_curves.png", f"{label}: {args.command}")
+    stats = read_csv(args.dest / "metrics.csv")
     seconds = float(np.nansum(stats["perf/collect_s"]) + np.nansum(stats["perf/update_s"]))
     cfg = ckpt["config"]
     samples = cfg["num_envs"] * cfg["steps_per_env"] * ckpt["iteration"]

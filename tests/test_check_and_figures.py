@@ -127,3 +127,20 @@ def test_true_estimates_refuse_a_variant_without_estimates(tmp_path):
     train(preset_config("smoke", variant="dr"), run, progress=False)
     with pytest.raises(SystemExit):
         cli.main(["check", str(run), "--robots", "2", "--seconds", "0.1", "--true-estimates"])
+
+
+def test_check_walks_at_the_requested_friction(smoke_run, monkeypatch):
+    from forceloco.env import Go1Env
+
+    pinned = []
+    original = Go1Env.set_friction
+
+    def record(self, mu, ids=None):
+        pinned.append(mu)
+        original(self, mu, ids)
+
+    monkeypatch.setattr(Go1Env, "set_friction", record)
+    result = check.check(smoke_run, robots=2, seconds=0.2, force_robots=1, force_seconds=0.1, friction=0.4)
+    assert pinned == [0.4] and result["walking_friction"] == 0.4
+    with pytest.raises(ValueError, match="friction"):
+        check.check(smoke_run, robots=2, seconds=0.2, friction=0.0)

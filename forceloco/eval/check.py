@@ -29,9 +29,16 @@ def force_conditions() -> np.ndarray:
     return np.concatenate([eye, -eye])[[0, 3, 1, 4, 2, 5]]
 
 
-def walking(controller: Controller, robots: int, seconds: float, seed: int) -> dict:
+def walking(
+    controller: Controller, robots: int, seconds: float, seed: int, friction: float | None = None
+) -> dict:
+    """`friction`: feet-and-floor coefficient instead of the eval env's 0.7 (a diagnostic)."""
+    if friction is not None and not friction > 0.0:
+        raise ValueError(f"friction must be a positive coefficient, got {friction}")
     env = forceloco.make_env(robots, seed=seed, mode="eval")
     env.reset()
+    if friction is not None:
+        env.set_friction(friction)
     commands = []
 
     def record_command(t: int, env) -> None:
@@ -96,11 +103,13 @@ def check(
     seed: int = 0,
     json_path: Path | None = None,
     true_estimates: bool = False,
+    friction: float | None = None,
 ) -> dict:
     """Print and return the walking and force-estimation figures of a checkpoint
-    (`true_estimates`: the actor gets the simulator's v and ξ, see `Controller`)."""
+    (`true_estimates`: the actor gets the simulator's v and ξ, see `Controller`; `friction`:
+    the walking test's coefficient instead of the eval env's)."""
     controller = Controller.load(path, true_estimates=true_estimates)
-    walk = walking(controller, robots, seconds, seed)
+    walk = walking(controller, robots, seconds, seed, friction)
     est = force(controller, force_robots, force_seconds, seed)
     rmse = est["force_rmse_n"]
     worst = max(rmse.values()) if rmse else None
@@ -108,6 +117,7 @@ def check(
         "checkpoint": controller.source,
         "variant": controller.variant,
         "true_estimates": true_estimates,
+        "walking_friction": friction,
         "walking": walk,
         "force": est,
         "pass": {
@@ -118,7 +128,8 @@ def check(
     given = ", actor given the simulator's v and ξ" if true_estimates else ""
     print(f"checkpoint {controller.source} ({controller.variant}{given})")
     print(
-        f"  walking ({robots} robots, {seconds:.0f} s, full command ranges): "
+        f"  walking ({robots} robots, {seconds:.0f} s, full command ranges"
+        f"{'' if friction is None else f', friction {friction:g}'}): "
         f"E_vel {walk['e_vel']:.3f} (standing still: {walk['e_vel_standing_still']:.3f}; "
         f"bar ≤ {WALK_E_VEL_MAX}), falls {walk['falls']}"
     )
