@@ -29,10 +29,12 @@ def main() -> None:
     ckpt = checkpoint.load(src)
     args.dest.mkdir(parents=True, exist_ok=True)
     checkpoint.slim(src, args.dest / "model.pt")
-    # the run's metrics up to the shipped iteration
+    # the run's metrics up to the shipped iteration; where an interrupted process logged an
+    # iteration that its resume logged again, the later row wins
     with open(args.run / "metrics.csv") as f:
         header, *rows = f.readlines()
-    kept = [row for row in rows if int(row.split(",", 1)[0]) <= ckpt["iteration"]]
+    by_iteration = {int(row.split(",", 1)[0]): row for row in rows if row.strip()}
+    kept = [row for it, row in sorted(by_iteration.items()) if it <= ckpt["iteration"]]
     (args.dest / "metrics.csv").write_text("".join([header, *kept]))
     (args.dest / "config.json").write_text(json.dumps(ckpt["config"], indent=2) + "\n")
     label = ckpt["variant"]

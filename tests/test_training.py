@@ -106,3 +106,18 @@ def test_resume_with_env_overrides_saves_them(ours_run):
     resume(ours_run, iterations=8, progress=False, env={"commands": {"resample_s": 5.0}})
     assert checkpoint.load(ours_run)["config"]["env"] == {"commands": {"resample_s": 5.0}}
     assert json.loads((ours_run / "config.json").read_text())["env"]["commands"]["resample_s"] == 5.0
+
+
+def test_resumed_logger_drops_iterations_past_the_checkpoint(tmp_path):
+    from forceloco.train.logger import RunLogger, read_csv
+
+    logger = RunLogger(tmp_path)
+    for it in range(1, 6):  # an interrupted process logged 1–5, its last checkpoint was 3
+        logger.log(it, {"loss": float(it)})
+    logger.close()
+    logger = RunLogger(tmp_path, start_iteration=3)
+    logger.log(4, {"loss": 40.0})
+    logger.close()
+    stats = read_csv(tmp_path / "metrics.csv")
+    assert stats["iteration"] == [1.0, 2.0, 3.0, 4.0]
+    assert stats["loss"] == [1.0, 2.0, 3.0, 40.0]

@@ -7,19 +7,29 @@ from pathlib import Path
 
 
 class RunLogger:
-    """Writes `logs/<run>/metrics.csv` and TensorBoard events; appends when a run resumes."""
+    """Writes `logs/<run>/metrics.csv` and TensorBoard events; appends when a run resumes.
 
-    def __init__(self, run_dir: Path):
+    `start_iteration`: the iteration the run (re)starts from. Rows and events logged after it
+    by an interrupted process (iterations past its last checkpoint) are dropped, so a resumed
+    run logs each iteration once.
+    """
+
+    def __init__(self, run_dir: Path, start_iteration: int = 0):
         from torch.utils.tensorboard import SummaryWriter
 
         self.run_dir = run_dir
         self.csv_path = run_dir / "metrics.csv"
-        self.writer = SummaryWriter(str(run_dir))
+        self.writer = SummaryWriter(str(run_dir), purge_step=start_iteration + 1 if start_iteration else None)
         self._columns: list[str] | None = None
         if self.csv_path.exists():
             with self.csv_path.open() as f:
-                header = f.readline().strip()
-            self._columns = header.split(",") if header else None
+                header, *rows = f.readlines()
+            self._columns = header.strip().split(",") if header.strip() else None
+            kept = [r for r in rows if r.strip() and int(r.split(",", 1)[0]) <= start_iteration]
+            if len(kept) < len(rows):
+                tmp = self.csv_path.with_suffix(".csv.tmp")
+                tmp.write_text("".join([header, *kept]))
+                tmp.replace(self.csv_path)
 
     def log(self, iteration: int, scalars: dict[str, float]) -> None:
         for name, value in scalars.items():

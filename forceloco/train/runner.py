@@ -165,7 +165,7 @@ class Runner:
         cfg = self.cfg
         self.run_dir.mkdir(parents=True, exist_ok=True)
         (self.run_dir / "config.json").write_text(json.dumps(to_dict(cfg), indent=2) + "\n")
-        logger = RunLogger(self.run_dir)
+        logger = RunLogger(self.run_dir, self.iteration)
         samples = cfg.num_envs * cfg.steps_per_env
         bar = tqdm(
             total=cfg.iterations, initial=self.iteration, disable=not progress, unit="it", dynamic_ncols=True
