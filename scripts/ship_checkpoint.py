@@ -13,7 +13,7 @@ import numpy as np
 
 from forceloco.eval.figures import training_curves
 from forceloco.train import checkpoint
-from forceloco.train.logger import read_csv
+from forceloco.train.logger import csv_up_to, read_csv
 
 
 def main() -> None:
@@ -29,13 +29,8 @@ def main() -> None:
     ckpt = checkpoint.load(src)
     args.dest.mkdir(parents=True, exist_ok=True)
     checkpoint.slim(src, args.dest / "model.pt")
-    # the run's metrics up to the shipped iteration; where an interrupted process logged an
-    # iteration that its resume logged again, the later row wins
-    with open(args.run / "metrics.csv") as f:
-        header, *rows = f.readlines()
-    by_iteration = {int(row.split(",", 1)[0]): row for row in rows if row.strip()}
-    kept = [row for it, row in sorted(by_iteration.items()) if it <= ckpt["iteration"]]
-    (args.dest / "metrics.csv").write_text("".join([header, *kept]))
+    metrics = csv_up_to((args.run / "metrics.csv").read_text(), ckpt["iteration"])
+    (args.dest / "metrics.csv").write_text(metrics)
     (args.dest / "config.json").write_text(json.dumps(ckpt["config"], indent=2) + "\n")
     label = ckpt["variant"]
     training_curves({label: args.dest}, args.dest / "training_curves.png", f"{label}: {args.command}")

@@ -180,7 +180,10 @@ class Go1Env:
     def set_friction(self, mu: float | np.ndarray, ids: np.ndarray | None = None) -> None:
         """Pin the friction coefficient of feet and floor per env; kept across resets."""
         ids = self._ids(ids)
-        self.backend.set_friction(ids, np.broadcast_to(np.asarray(mu, dtype=float), ids.shape))
+        mu = np.broadcast_to(np.asarray(mu, dtype=float), ids.shape)
+        if not np.all(mu > 0.0) or not np.isfinite(mu).all():
+            raise ValueError(f"friction must be a positive, finite coefficient, got {mu}")
+        self.backend.set_friction(ids, mu)
         self.friction_pinned[ids] = True
 
     def set_push_interval(self, seconds: float | np.ndarray, ids: np.ndarray | None = None) -> None:

@@ -33,8 +33,6 @@ def walking(
     controller: Controller, robots: int, seconds: float, seed: int, friction: float | None = None
 ) -> dict:
     """`friction`: feet-and-floor coefficient instead of the eval env's 0.7 (a diagnostic)."""
-    if friction is not None and not friction > 0.0:
-        raise ValueError(f"friction must be a positive coefficient, got {friction}")
     env = forceloco.make_env(robots, seed=seed, mode="eval")
     env.reset()
     if friction is not None:

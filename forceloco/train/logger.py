@@ -19,16 +19,16 @@ class RunLogger:
 
         self.run_dir = run_dir
         self.csv_path = run_dir / "metrics.csv"
-        self.writer = SummaryWriter(str(run_dir), purge_step=start_iteration + 1 if start_iteration else None)
+        self.writer = SummaryWriter(str(run_dir), purge_step=start_iteration + 1)
         self._columns: list[str] | None = None
         if self.csv_path.exists():
-            with self.csv_path.open() as f:
-                header, *rows = f.readlines()
-            self._columns = header.strip().split(",") if header.strip() else None
-            kept = [r for r in rows if r.strip() and int(r.split(",", 1)[0]) <= start_iteration]
-            if len(kept) < len(rows):
+            old = self.csv_path.read_text()
+            text = csv_up_to(old, start_iteration)
+            header = text.partition("\n")[0].strip()
+            self._columns = header.split(",") if header else None
+            if text != old:
                 tmp = self.csv_path.with_suffix(".csv.tmp")
-                tmp.write_text("".join([header, *kept]))
+                tmp.write_text(text)
                 tmp.replace(self.csv_path)
 
     def log(self, iteration: int, scalars: dict[str, float]) -> None:
@@ -46,6 +46,16 @@ class RunLogger:
 
     def close(self) -> None:
         self.writer.close()
+
+
+def csv_up_to(text: str, last_iteration: int) -> str:
+    """A metrics.csv text with one row per iteration up to `last_iteration`; where an
+    interrupted process logged an iteration that its resume logged again, the later row wins."""
+    if not text.strip():
+        return text
+    header, *rows = text.splitlines(keepends=True)
+    by_iteration = {int(row.split(",", 1)[0]): row for row in rows if row.strip()}
+    return "".join([header, *(row for it, row in sorted(by_iteration.items()) if it <= last_iteration)])
 
 
 def read_csv(path: Path) -> dict[str, list[float]]:
