@@ -71,6 +71,7 @@ def train(
     seed: int | None = None,
     run_name: str | None = None,
     resume: str | None = None,
+    init_from: Path | None = None,
     env: Annotated[list[str], tyro.conf.UseAppendAction] = [],  # noqa: B006 (tyro reads the default)
     log_root: Path = Path("logs"),
     progress: bool = True,
@@ -85,6 +86,9 @@ def train(
         seed: override the seed.
         run_name: run folder name under --log-root (default <variant>_<preset>_s<seed>).
         resume: continue this run (a folder name under --log-root, or a path).
+        init_from: start a new run from this checkpoint's networks, normalizers, optimizer,
+            curriculum and iteration counter, with its own envs and seed (so --envs may
+            differ); --iterations is then the total, counted from that run's start.
         env: env config override KEY=VALUE (dotted keys, JSON values; repeat the flag), e.g.
             --env commands.resample_s=5; with --resume, merged into the run's overrides.
         log_root: where run folders live.
@@ -94,6 +98,8 @@ def train(
     from forceloco.train.runner import resume as resume_run
     from forceloco.train.runner import train as train_run
 
+    if resume is not None and init_from is not None:
+        raise ValueError("--resume continues a run, --init-from starts a new one: pass one of them")
     if resume is not None:
         run_dir = Path(resume) if Path(resume).is_dir() else log_root / resume
         if not run_dir.is_dir():
@@ -104,7 +110,13 @@ def train(
         last = resume_run(run_dir, iterations, progress, parse_overrides(env))
     else:
         cfg = preset_config(
-            preset, variant=variant, num_envs=envs, iterations=iterations, seed=seed, env=parse_overrides(env)
+            preset,
+            variant=variant,
+            num_envs=envs,
+            iterations=iterations,
+            seed=seed,
+            env=parse_overrides(env),
+            init_from=None if init_from is None else str(init_from),
         )
         run_dir = log_root / (run_name or f"{cfg.variant}_{cfg.preset}_s{cfg.seed}")
         last = train_run(cfg, run_dir, progress)

@@ -31,6 +31,9 @@ class TrainConfig:
     ppo: PPOConfig = field(default_factory=PPOConfig)
     #: overrides of the train-mode EnvConfig, nested by dict, e.g. {"commands": {"resample_s": 5.0}}
     env: dict[str, Any] = field(default_factory=dict)
+    #: checkpoint this run was warm-started from (networks, normalizers, optimizer, curriculum,
+    #: iteration counter; its own envs and RNG streams), or None for a run from scratch
+    init_from: str | None = None
 
 
 PRESETS: dict[str, dict] = {

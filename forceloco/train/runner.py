@@ -81,16 +81,25 @@ class Runner:
         )
         return path
 
+    def warm_start(self, ckpt: dict) -> None:
+        """Take over a checkpoint's training state: networks, normalizers, optimizer and
+        learning rate (when the checkpoint has them), curriculum and iteration counter. The
+        env and RNG streams stay this run's own, so the number of envs may differ."""
+        self.policy.load_state_dict(ckpt["model"])
+        if ckpt.get("optimizer") is not None:
+            self.ppo.optimizer.load_state_dict(ckpt["optimizer"])
+            self.ppo.learning_rate = ckpt["learning_rate"]
+        self.env.curriculum.load_state_dict(ckpt["curriculum"])
+        self.iteration = ckpt["iteration"]
+
     def restore(self, ckpt: dict) -> None:
+        """Continue exactly where a checkpoint of this run stopped (also its RNG streams)."""
         if ckpt.get("slim"):
             raise checkpoint.CheckpointError(
                 "this is a slim (inference-only) checkpoint without optimizer and RNG state; "
                 "resume from the run folder's model_<iter>.pt instead"
             )
-        self.policy.load_state_dict(ckpt["model"])
-        self.ppo.optimizer.load_state_dict(ckpt["optimizer"])
-        self.ppo.learning_rate = ckpt["learning_rate"]
-        self.env.curriculum.load_state_dict(ckpt["curriculum"])
+        self.warm_start(ckpt)
         env_state = ckpt["rng"]["env"]
         if isinstance(env_state, dict) and "count" in env_state:
             self.env.random.set_state(env_state)
@@ -102,7 +111,6 @@ class Runner:
             )
         torch.set_rng_state(ckpt["rng"]["torch"])
         self.ppo.generator.set_state(ckpt["rng"]["ppo"])
-        self.iteration = ckpt["iteration"]
         self.obs = self.env.reset()  # physics restarts from fresh episodes
 
     # ------------------------------------------------------------ the loop
@@ -201,13 +209,23 @@ class Runner:
 
 
 def train(cfg: TrainConfig, run_dir: Path, progress: bool = True) -> Path:
-    """Start a fresh run in `run_dir`; return the last checkpoint's path."""
+    """Start a fresh run in `run_dir` (warm-started from `cfg.init_from`, if set); return the
+    last checkpoint's path."""
     if run_dir.exists() and any(run_dir.glob("model_*.pt")):
         raise FileExistsError(
             f"{run_dir} already holds checkpoints; continue it with --resume {run_dir.name} "
             "or choose another --run-name"
         )
-    return Runner(cfg, run_dir).train(progress)
+    runner = Runner(cfg, run_dir)
+    if cfg.init_from is not None:
+        ckpt = checkpoint.load(Path(cfg.init_from), variant=cfg.variant)
+        if ckpt["iteration"] >= cfg.iterations:
+            raise ValueError(
+                f"{cfg.init_from} is already at iteration {ckpt['iteration']}; pass --iterations "
+                f"above it (the total, counted from the first iteration of its run)"
+            )
+        runner.warm_start(ckpt)
+    return runner.train(progress)
 
 
 def resume(
