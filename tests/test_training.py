@@ -121,3 +121,29 @@ def test_resumed_logger_drops_iterations_past_the_checkpoint(tmp_path):
     stats = read_csv(tmp_path / "metrics.csv")
     assert stats["iteration"] == [1.0, 2.0, 3.0, 4.0]
     assert stats["loss"] == [1.0, 2.0, 3.0, 40.0]
+
+
+def test_init_from_warm_starts_a_new_run_with_other_envs(tmp_path):
+    import dataclasses
+
+    from forceloco.train.runner import Runner
+
+    source = train(preset_config("smoke", iterations=2), tmp_path / "src", progress=False)
+    src = checkpoint.load(source)
+    cfg = preset_config("smoke", num_envs=24, iterations=3, seed=7, init_from=str(source))
+    runner = Runner(cfg, tmp_path / "warm")
+    runner.warm_start(src)
+    for name, value in runner.policy.state_dict().items():
+        assert torch.equal(value, src["model"][name]), name
+    assert runner.ppo.learning_rate == src["learning_rate"] and runner.iteration == 2
+    last = checkpoint.load(train(cfg, tmp_path / "warm2", progress=False))
+    assert last["iteration"] == 3 and last["config"]["init_from"] == str(source)
+    assert last["config"]["num_envs"] == 24
+    steps = cfg.ppo.epochs * cfg.ppo.minibatches  # Adam steps of the one new iteration
+    assert last["optimizer"]["state"][0]["step"] == src["optimizer"]["state"][0]["step"] + steps
+    rows = list(csv.DictReader((tmp_path / "warm2" / "metrics.csv").open()))
+    assert [int(r["iteration"]) for r in rows] == [3]
+    with pytest.raises(ValueError, match="already at iteration 2"):
+        train(dataclasses.replace(cfg, iterations=2), tmp_path / "short", progress=False)
+    with pytest.raises(checkpoint.CheckpointError, match="'ours' checkpoint, but 'dr'"):
+        train(dataclasses.replace(cfg, variant="dr"), tmp_path / "dr", progress=False)
