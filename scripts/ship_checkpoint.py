@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +15,31 @@ import numpy as np
 from forceloco.eval.figures import training_curves
 from forceloco.train import checkpoint
 from forceloco.train.logger import csv_up_to, read_csv
+
+
+def lineage(ckpt: dict, run: Path) -> list[tuple[dict, int, int, str]]:
+    """(config, first iteration, last iteration, metrics.csv text) of each run in the chain
+    that `ckpt` of `run` ends, oldest first; a run started with --init-from continues the
+    run of that checkpoint from its iteration on."""
+    cfg, last = ckpt["config"], ckpt["iteration"]
+    if cfg.get("init_from") is None:
+        earlier, first = [], 0
+    else:
+        source = checkpoint.load(Path(cfg["init_from"]))
+        earlier, first = lineage(source, Path(cfg["init_from"]).parent), source["iteration"]
+    return [*earlier, (cfg, first, last, csv_up_to((run / "metrics.csv").read_text(), last))]
+
+
+def joined_metrics(chain: list[tuple[dict, int, int, str]]) -> str:
+    """One metrics.csv over the chain (each run's rows up to where the next one starts)."""
+    header = chain[0][3].splitlines(keepends=True)[0]
+    rows = []
+    for (_, _, _, text), (_, start, _, _) in zip(chain, [*chain[1:], (None, None, None, None)], strict=True):
+        head, *body = text.splitlines(keepends=True)
+        if head != header:
+            raise ValueError("the runs of this chain logged different metrics.csv columns")
+        rows += [row for row in body if start is None or int(row.split(",", 1)[0]) <= start]
+    return "".join([header, *rows])
 
 
 def main() -> None:
@@ -28,23 +54,24 @@ def main() -> None:
     src = checkpoint.latest(args.run) if args.iteration is None else args.run / f"model_{args.iteration}.pt"
     ckpt = checkpoint.load(src)
     args.dest.mkdir(parents=True, exist_ok=True)
-    checkpoint.slim(src, args.dest / "model.pt")
-    metrics = csv_up_to((args.run / "metrics.csv").read_text(), ckpt["iteration"])
-    (args.dest / "metrics.csv").write_text(metrics)
+    chain = lineage(ckpt, args.run)
+    samples = sum(c["num_envs"] * c["steps_per_env"] * (last - first) for c, first, last, _ in chain)
+    checkpoint.slim(src, args.dest / "model.pt", trained_samples=samples)
+    (args.dest / "metrics.csv").write_text(joined_metrics(chain))
     (args.dest / "config.json").write_text(json.dumps(ckpt["config"], indent=2) + "\n")
     label = ckpt["variant"]
-    training_curves({label: args.dest}, args.dest / "training_curves.png", f"{label}: {args.command}")
+    title = "\n".join(textwrap.wrap(f"{label}: {args.command}", 120))
+    training_curves({label: args.dest}, args.dest / "training_curves.png", title)
     stats = read_csv(args.dest / "metrics.csv")
     seconds = float(np.nansum(stats["perf/collect_s"]) + np.nansum(stats["perf/update_s"]))
     cfg = ckpt["config"]
-    samples = cfg["num_envs"] * cfg["steps_per_env"] * ckpt["iteration"]
+    envs = " then ".join(f"{c['num_envs']} envs to {last}" for c, _, last, _ in chain)
     notes = [
         f"# {label} checkpoint",
         "",
         f"- command: `{args.command}`",
         f"- code: `{ckpt['code_version']}` (forceloco version + git commit it was trained on)",
-        f"- iterations: {ckpt['iteration']} × {cfg['num_envs']} envs × {cfg['steps_per_env']} steps "
-        f"= {samples:,} samples",
+        f"- iterations: {ckpt['iteration']} ({envs}) × {cfg['steps_per_env']} steps = {samples:,} samples",
         f"- training time: {seconds / 60:.1f} min of rollout + update (sum of logged iteration times) "
         f"on {args.machine}",
         f"- final logged episode return {stats['episode/return'][-1]:.2f}, "

@@ -62,8 +62,10 @@ def test_onnx_matches_pytorch(exported):
     with torch.no_grad():
         want = [t.numpy() for t in module(torch.from_numpy(obs), torch.from_numpy(hist))]
     for name, ref in zip(("action", "velocity", "force"), want, strict=True):
-        # 1e-5 relative: forces reach ~80 N, where float32 sums differ by ~1e-5 N in absolute terms
-        np.testing.assert_allclose(got[name], ref, rtol=1e-5, atol=1e-5, err_msg=name)
+        # float32 sums in another order through four 512-wide layers differ by ~1e-5 on any
+        # output (the 3200 checkpoint: 1.08e-5 on one of 768 values) and by ~1e-5 relative on
+        # forces of ~80 N; a wrong export differs by orders of magnitude more
+        np.testing.assert_allclose(got[name], ref, rtol=1e-5, atol=5e-5, err_msg=name)
 
 
 def test_variants_without_estimate_export_nan_and_oracle_refuses():

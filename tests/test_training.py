@@ -139,6 +139,9 @@ def test_init_from_warm_starts_a_new_run_with_other_envs(tmp_path):
     last = checkpoint.load(train(cfg, tmp_path / "warm2", progress=False))
     assert last["iteration"] == 3 and last["config"]["init_from"] == str(source)
     assert last["config"]["num_envs"] == 24
+    assert src["samples"] == 16 * 8 * 2 and last["samples"] == src["samples"] + 24 * 8
+    legacy = {k: v for k, v in last.items() if k != "samples"}  # from before samples were recorded
+    assert checkpoint.samples(legacy) == 24 * 8 * 3  # its own run's envs × steps × iterations
     steps = cfg.ppo.epochs * cfg.ppo.minibatches  # Adam steps of the one new iteration
     assert last["optimizer"]["state"][0]["step"] == src["optimizer"]["state"][0]["step"] + steps
     rows = list(csv.DictReader((tmp_path / "warm2" / "metrics.csv").open()))

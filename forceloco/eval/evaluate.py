@@ -42,8 +42,9 @@ def _budget(path: Path) -> dict[str, str]:
     cfg = ckpt["config"]
     return {
         "checkpoint": str(path),
-        "budget": f"{cfg['preset']} preset, {cfg['num_envs']} envs × {cfg['steps_per_env']} steps × "
-        f"{ckpt['iteration']} iterations (paper: 4096 × 24 × 2000)",
+        "budget": f"{cfg['preset']} preset, {ckpt['iteration']} iterations, "
+        f"{checkpoint.samples(ckpt) / 1e6:.1f} M samples (last run {cfg['num_envs']} envs × "
+        f"{cfg['steps_per_env']} steps; paper: 4096 × 24 × 2000 = 196.6 M)",
     }
 
 

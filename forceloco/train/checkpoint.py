@@ -79,10 +79,22 @@ def resolve(path: Path) -> Path:
     return latest(path) if path.is_dir() else path
 
 
-def slim(src: Path, dst: Path) -> Path:
-    """Copy a checkpoint without optimizer and RNG state (for shipping; not resumable)."""
+def samples(ckpt: dict[str, Any]) -> int:
+    """Env steps a checkpoint was trained on, over all the runs it continues (checkpoints
+    written before this was recorded: its own run's envs × steps × iterations)."""
+    if "samples" in ckpt:
+        return int(ckpt["samples"])
+    cfg = ckpt["config"]
+    return cfg["num_envs"] * cfg["steps_per_env"] * ckpt["iteration"]
+
+
+def slim(src: Path, dst: Path, trained_samples: int | None = None) -> Path:
+    """Copy a checkpoint without optimizer and RNG state (for shipping; not resumable);
+    `trained_samples` records the sample count where the checkpoint predates it."""
     ckpt = load(src)
     ckpt.update(optimizer=None, rng=None, slim=True)
+    if trained_samples is not None:
+        ckpt["samples"] = trained_samples
     torch.save(ckpt, dst)
     return dst
 

@@ -53,6 +53,7 @@ class Runner:
             cfg.steps_per_env, cfg.num_envs, store_history=self.policy.context.uses_history
         )
         self.iteration = 0
+        self.samples = 0  # env steps trained on, including those of a warm-start's runs
         self.code_version = checkpoint.code_version()  # of the code this process runs
         self.obs = self.env.reset()
         self._returns = np.zeros(cfg.num_envs)
@@ -67,6 +68,7 @@ class Runner:
                 "code_version": self.code_version,
                 "variant": self.cfg.variant,
                 "iteration": self.iteration,
+                "samples": self.samples,
                 "config": to_dict(self.cfg),
                 "model": self.policy.state_dict(),
                 "optimizer": self.ppo.optimizer.state_dict(),
@@ -91,6 +93,7 @@ class Runner:
             self.ppo.learning_rate = ckpt["learning_rate"]
         self.env.curriculum.load_state_dict(ckpt["curriculum"])
         self.iteration = ckpt["iteration"]
+        self.samples = checkpoint.samples(ckpt)
 
     def restore(self, ckpt: dict) -> None:
         """Continue exactly where a checkpoint of this run stopped (also its RNG streams)."""
@@ -187,6 +190,7 @@ class Runner:
                 losses = self.ppo.update(self.storage)
                 t2 = time.perf_counter()
                 self.iteration += 1
+                self.samples += samples
                 stats.update({f"loss/{k}": v for k, v in losses.items() if k != "learning_rate"})
                 stats["train/learning_rate"] = losses["learning_rate"]
                 stats["train/action_std"] = self.policy.std.mean().item()
