@@ -18,9 +18,9 @@ from forceloco.train.logger import csv_up_to, read_csv
 
 
 def lineage(ckpt: dict, run: Path) -> list[tuple[dict, int, int, str]]:
-    """(config, first iteration, last iteration, metrics.csv text) of each run in the chain
-    that `ckpt` of `run` ends, oldest first; a run started with --init-from continues the
-    run of that checkpoint from its iteration on."""
+    """(config, first iteration, last iteration, metrics.csv rows up to the last) of each run
+    in the chain that `ckpt` of `run` ends, oldest first; a run started with --init-from
+    continues the run of that checkpoint from its iteration on."""
     cfg, last = ckpt["config"], ckpt["iteration"]
     if cfg.get("init_from") is None:
         earlier, first = [], 0
@@ -31,14 +31,13 @@ def lineage(ckpt: dict, run: Path) -> list[tuple[dict, int, int, str]]:
 
 
 def joined_metrics(chain: list[tuple[dict, int, int, str]]) -> str:
-    """One metrics.csv over the chain (each run's rows up to where the next one starts)."""
-    header = chain[0][3].splitlines(keepends=True)[0]
-    rows = []
-    for (_, _, _, text), (_, start, _, _) in zip(chain, [*chain[1:], (None, None, None, None)], strict=True):
+    """One metrics.csv over the chain (each run's text already ends where the next starts)."""
+    header, rows = None, []
+    for *_, text in chain:
         head, *body = text.splitlines(keepends=True)
-        if head != header:
+        if header not in (None, head):
             raise ValueError("the runs of this chain logged different metrics.csv columns")
-        rows += [row for row in body if start is None or int(row.split(",", 1)[0]) <= start]
+        header, rows = head, rows + body
     return "".join([header, *rows])
 
 

@@ -150,3 +150,23 @@ def test_init_from_warm_starts_a_new_run_with_other_envs(tmp_path):
         train(dataclasses.replace(cfg, iterations=2), tmp_path / "short", progress=False)
     with pytest.raises(checkpoint.CheckpointError, match="'ours' checkpoint, but 'dr'"):
         train(dataclasses.replace(cfg, variant="dr"), tmp_path / "dr", progress=False)
+
+
+def test_ship_checkpoint_joins_a_warm_started_chain(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    source = train(preset_config("smoke", iterations=2), tmp_path / "src", progress=False)
+    cfg = preset_config("smoke", num_envs=24, iterations=4, init_from=str(source))
+    train(cfg, tmp_path / "warm", progress=False)
+    script = Path(__file__).parents[1] / "scripts" / "ship_checkpoint.py"
+    dest = tmp_path / "ship"
+    args = [str(tmp_path / "warm"), str(dest), "--command", "c"]
+    subprocess.run([sys.executable, str(script), *args], check=True, capture_output=True)
+    rows = list(csv.DictReader((dest / "metrics.csv").open()))
+    assert [int(r["iteration"]) for r in rows] == [1, 2, 3, 4]  # source to 2, warm run 3-4
+    shipped = checkpoint.load(dest)
+    assert shipped["slim"] and shipped["iteration"] == 4
+    assert checkpoint.samples(shipped) == 16 * 8 * 2 + 24 * 8 * 2
+    assert "4 (16 envs to 2 then 24 envs to 4) × 8 steps = 640 samples" in (dest / "TRAINING.md").read_text()
