@@ -59,7 +59,7 @@ def main() -> None:
     (args.dest / "metrics.csv").write_text(joined_metrics(chain))
     (args.dest / "config.json").write_text(json.dumps(ckpt["config"], indent=2) + "\n")
     label = ckpt["variant"]
-    title = "\n".join(textwrap.wrap(f"{label}: {args.command}", 120))
+    title = "\n".join(textwrap.wrap(f"{label}: {args.command}", 120, break_on_hyphens=False))
     training_curves({label: args.dest}, args.dest / "training_curves.png", title)
     stats = read_csv(args.dest / "metrics.csv")
     seconds = float(np.nansum(stats["perf/collect_s"]) + np.nansum(stats["perf/update_s"]))
