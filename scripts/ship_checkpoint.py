@@ -17,20 +17,18 @@ from forceloco.train import checkpoint
 from forceloco.train.logger import csv_up_to, read_csv
 
 
-def lineage(ckpt: dict, run: Path) -> list[tuple[dict, int, int, str]]:
-    """(config, first iteration, last iteration, metrics.csv rows up to the last) of each run
-    in the chain that `ckpt` of `run` ends, oldest first; a run started with --init-from
-    continues the run of that checkpoint from its iteration on."""
+def lineage(ckpt: dict, run: Path) -> list[tuple[dict, int, str]]:
+    """(config, last iteration, metrics.csv rows up to it) of each run in the chain that
+    `ckpt` of `run` ends, oldest first; a run started with --init-from continues the run of
+    that checkpoint from its iteration on."""
     cfg, last = ckpt["config"], ckpt["iteration"]
-    if cfg.get("init_from") is None:
-        earlier, first = [], 0
-    else:
-        source = checkpoint.load(Path(cfg["init_from"]))
-        earlier, first = lineage(source, Path(cfg["init_from"]).parent), source["iteration"]
-    return [*earlier, (cfg, first, last, csv_up_to((run / "metrics.csv").read_text(), last))]
+    earlier = []
+    if cfg.get("init_from") is not None:
+        earlier = lineage(checkpoint.load(Path(cfg["init_from"])), Path(cfg["init_from"]).parent)
+    return [*earlier, (cfg, last, csv_up_to((run / "metrics.csv").read_text(), last))]
 
 
-def joined_metrics(chain: list[tuple[dict, int, int, str]]) -> str:
+def joined_metrics(chain: list[tuple[dict, int, str]]) -> str:
     """One metrics.csv over the chain (each run's text already ends where the next starts)."""
     header, rows = None, []
     for *_, text in chain:
@@ -54,8 +52,7 @@ def main() -> None:
     ckpt = checkpoint.load(src)
     args.dest.mkdir(parents=True, exist_ok=True)
     chain = lineage(ckpt, args.run)
-    samples = sum(c["num_envs"] * c["steps_per_env"] * (last - first) for c, first, last, _ in chain)
-    checkpoint.slim(src, args.dest / "model.pt", trained_samples=samples)
+    checkpoint.slim(src, args.dest / "model.pt")
     (args.dest / "metrics.csv").write_text(joined_metrics(chain))
     (args.dest / "config.json").write_text(json.dumps(ckpt["config"], indent=2) + "\n")
     label = ckpt["variant"]
@@ -64,7 +61,8 @@ def main() -> None:
     stats = read_csv(args.dest / "metrics.csv")
     seconds = float(np.nansum(stats["perf/collect_s"]) + np.nansum(stats["perf/update_s"]))
     cfg = ckpt["config"]
-    envs = " then ".join(f"{c['num_envs']} envs to {last}" for c, _, last, _ in chain)
+    samples = checkpoint.samples(ckpt)
+    envs = " then ".join(f"{c['num_envs']} envs to {last}" for c, last, _ in chain)
     notes = [
         f"# {label} checkpoint",
         "",

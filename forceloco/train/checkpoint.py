@@ -88,13 +88,10 @@ def samples(ckpt: dict[str, Any]) -> int:
     return cfg["num_envs"] * cfg["steps_per_env"] * ckpt["iteration"]
 
 
-def slim(src: Path, dst: Path, trained_samples: int | None = None) -> Path:
-    """Copy a checkpoint without optimizer and RNG state (for shipping; not resumable);
-    `trained_samples` records the sample count where the checkpoint predates it."""
+def slim(src: Path, dst: Path) -> Path:
+    """Copy a checkpoint without optimizer and RNG state (for shipping; not resumable)."""
     ckpt = load(src)
     ckpt.update(optimizer=None, rng=None, slim=True)
-    if trained_samples is not None:
-        ckpt["samples"] = trained_samples
     torch.save(ckpt, dst)
     return dst
 

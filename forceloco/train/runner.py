@@ -220,15 +220,17 @@ def train(cfg: TrainConfig, run_dir: Path, progress: bool = True) -> Path:
             f"{run_dir} already holds checkpoints; continue it with --resume {run_dir.name} "
             "or choose another --run-name"
         )
-    runner = Runner(cfg, run_dir)
-    if cfg.init_from is not None:
-        ckpt = checkpoint.load(Path(cfg.init_from), variant=cfg.variant)
-        if ckpt["iteration"] >= cfg.iterations:
+    start = None
+    if cfg.init_from is not None:  # checked before the envs are built
+        start = checkpoint.load(Path(cfg.init_from), variant=cfg.variant)
+        if start["iteration"] >= cfg.iterations:
             raise ValueError(
-                f"{cfg.init_from} is already at iteration {ckpt['iteration']}; pass --iterations "
+                f"{cfg.init_from} is already at iteration {start['iteration']}; pass --iterations "
                 f"above it (the total, counted from the first iteration of its run)"
             )
-        runner.warm_start(ckpt)
+    runner = Runner(cfg, run_dir)
+    if start is not None:
+        runner.warm_start(start)
     return runner.train(progress)
 
 
