@@ -18,7 +18,8 @@ from forceloco.train.config import Preset, Variant
 
 def bench(
     target: Annotated[
-        Literal["env", "learn", "train", "precision", "deploy"], tyro.conf.arg(help="what to benchmark")
+        Literal["env", "learn", "train", "precision", "deploy", "time-to-walk"],
+        tyro.conf.arg(help="what to benchmark"),
     ],
     /,
     envs: int | None = None,
@@ -26,21 +27,37 @@ def bench(
     iterations: int = 5,
     nthread: int = 0,
     checkpoint: Path = Path("checkpoints/ours"),
+    minutes: float = 30.0,
+    every: float = 5.0,
+    seed: int = 7,
+    out: Path = Path("logs/time_to_walk"),
+    label: str = "",
     json: Path | None = None,
 ) -> None:
     """Speed and memory benchmarks, measured side by side with a reference.
 
     Args:
         target: env (env step vs raw Batch.step), learn (PPO update vs rsl-rl-lib), train
-            (rollout + update samples/s and their split), precision (fp32 vs bf16 loss curves).
+            (rollout + update samples/s and their split), precision (fp32 vs bf16 loss curves),
+            deploy (single-tick latency), time-to-walk (train the cpu preset for --minutes,
+            then `forceloco check` every checkpoint saved along the way).
         envs: parallel environments (default: env 1024, learn 4096, train 1024, precision 256).
         steps: env: timed control steps (200); learn: steps per env in the batch (24).
         iterations: train: timed iterations; precision: iterations per run.
         nthread: env: physics threads (0 = all CPUs).
         checkpoint: deploy: the checkpoint whose exported graph is timed.
+        minutes: time-to-walk: wall minutes of training.
+        every: time-to-walk: minutes between checked checkpoints.
+        seed: time-to-walk: training seed.
+        out: time-to-walk: run folder of the training.
+        label: time-to-walk: legend label of this measurement.
         json: write the figures here.
     """
-    if target == "env":
+    if target == "time-to-walk":
+        from forceloco.bench import time_to_walk
+
+        time_to_walk.run(minutes, every, seed, "cpu", out=out, json_path=json, label=label)
+    elif target == "env":
         from forceloco.bench import env_step
 
         env_step.run(envs or 1024, steps or 200, nthread, json)

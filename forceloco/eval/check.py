@@ -30,7 +30,12 @@ def force_conditions() -> np.ndarray:
 
 
 def walking(
-    controller: Controller, robots: int, seconds: float, seed: int, friction: float | None = None
+    controller: Controller,
+    robots: int,
+    seconds: float,
+    seed: int,
+    friction: float | None = None,
+    progress: bool = True,
 ) -> dict:
     """`friction`: feet-and-floor coefficient instead of the eval env's 0.7 (a diagnostic)."""
     env = forceloco.make_env(robots, seed=seed, mode="eval")
@@ -42,7 +47,7 @@ def walking(
     def record_command(t: int, env) -> None:
         commands.append(env.command.copy())
 
-    res = rollout.run(env, controller, round(seconds / env.dt), schedule=record_command, progress=True)
+    res = rollout.run(env, controller, round(seconds / env.dt), schedule=record_command, progress=progress)
     e_vel = metrics.pooled_score([res.d_vel[:, 0]])
     # the same commands with zero velocity: a robot that stands still
     cmd = np.stack(commands)
@@ -75,13 +80,13 @@ def fall_details(commands: np.ndarray, fall_step: np.ndarray, dt: float) -> list
     return out
 
 
-def force(controller: Controller, robots: int, seconds: float, seed: int) -> dict:
+def force(controller: Controller, robots: int, seconds: float, seed: int, progress: bool = True) -> dict:
     conditions = force_conditions()
     env = forceloco.make_env(len(conditions) * robots, seed=seed, mode="eval")
     env.reset()
     env.set_force(np.repeat(conditions, robots, axis=0))
     env.set_command(np.zeros(3))
-    res = rollout.run(env, controller, round(seconds / env.dt), len(conditions), progress=True)
+    res = rollout.run(env, controller, round(seconds / env.dt), len(conditions), progress=progress)
     if np.isnan(res.d_force).all():
         return {"force_rmse_n": None, "note": f"variant {controller.variant!r} has no force estimate"}
     after = res.time > SETTLE_S
@@ -102,13 +107,14 @@ def check(
     json_path: Path | None = None,
     true_estimates: bool = False,
     friction: float | None = None,
+    progress: bool = True,
 ) -> dict:
     """Print and return the walking and force-estimation figures of a checkpoint
     (`true_estimates`: the actor gets the simulator's v and ξ, see `Controller`; `friction`:
     the walking test's coefficient instead of the eval env's)."""
     controller = Controller.load(path, true_estimates=true_estimates)
-    walk = walking(controller, robots, seconds, seed, friction)
-    est = force(controller, force_robots, force_seconds, seed)
+    walk = walking(controller, robots, seconds, seed, friction, progress)
+    est = force(controller, force_robots, force_seconds, seed, progress)
     rmse = est["force_rmse_n"]
     worst = max(rmse.values()) if rmse else None
     result = {

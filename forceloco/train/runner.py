@@ -171,33 +171,42 @@ class Runner:
             stats["estimation/force_rmse_n"] = float(np.sqrt((rmse[3:] ** 2).mean()))
         return stats
 
+    def iterate(self, logger: RunLogger) -> dict[str, float]:
+        """One iteration of Algorithm 1 (collect T steps, one PPO update), logged; returns its stats."""
+        t0 = time.perf_counter()
+        stats = self.collect()
+        t1 = time.perf_counter()
+        losses = self.ppo.update(self.storage)
+        t2 = time.perf_counter()
+        samples = self.cfg.num_envs * self.cfg.steps_per_env
+        self.iteration += 1
+        self.samples += samples
+        stats.update({f"loss/{k}": v for k, v in losses.items() if k != "learning_rate"})
+        stats["train/learning_rate"] = losses["learning_rate"]
+        stats["train/action_std"] = self.policy.std.mean().item()
+        stats["perf/collect_s"] = t1 - t0
+        stats["perf/update_s"] = t2 - t1
+        stats["perf/samples_per_s"] = samples / (t2 - t0)
+        logger.log(self.iteration, stats)
+        return stats
+
+    def open_logger(self) -> RunLogger:
+        """Create the run folder, write its config and open its logs at the current iteration."""
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        (self.run_dir / "config.json").write_text(json.dumps(to_dict(self.cfg), indent=2) + "\n")
+        return RunLogger(self.run_dir, self.iteration)
+
     def train(self, progress: bool = True) -> Path:
         """Run until `cfg.iterations`; checkpoint every `save_interval` and at the end."""
         cfg = self.cfg
-        self.run_dir.mkdir(parents=True, exist_ok=True)
-        (self.run_dir / "config.json").write_text(json.dumps(to_dict(cfg), indent=2) + "\n")
-        logger = RunLogger(self.run_dir, self.iteration)
-        samples = cfg.num_envs * cfg.steps_per_env
+        logger = self.open_logger()
         bar = tqdm(
             total=cfg.iterations, initial=self.iteration, disable=not progress, unit="it", dynamic_ncols=True
         )
         last = None
         try:
             while self.iteration < cfg.iterations:
-                t0 = time.perf_counter()
-                stats = self.collect()
-                t1 = time.perf_counter()
-                losses = self.ppo.update(self.storage)
-                t2 = time.perf_counter()
-                self.iteration += 1
-                self.samples += samples
-                stats.update({f"loss/{k}": v for k, v in losses.items() if k != "learning_rate"})
-                stats["train/learning_rate"] = losses["learning_rate"]
-                stats["train/action_std"] = self.policy.std.mean().item()
-                stats["perf/collect_s"] = t1 - t0
-                stats["perf/update_s"] = t2 - t1
-                stats["perf/samples_per_s"] = samples / (t2 - t0)
-                logger.log(self.iteration, stats)
+                stats = self.iterate(logger)
                 bar.update(1)
                 bar.set_postfix(
                     reward=f"{stats.get('episode/return', float('nan')):.2f}",

@@ -1,0 +1,118 @@
+"""Time to walk: train a preset for M minutes of wall time, saving a checkpoint every few
+minutes, then score each saved checkpoint with `forceloco check` (E_vel, falls, worst ±30 N
+force RMSE). The checks run after the training budget so that they take no CPU time from it;
+each row is written to the JSON as soon as it is measured."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from forceloco.bench.common import machine
+from forceloco.train.config import preset_config
+from forceloco.train.runner import Runner
+
+
+def train_for(minutes: float, every: float, run_dir: Path, preset: str, seed: int) -> list[dict]:
+    """Train until `minutes` of wall time (env construction included) have passed; save a
+    checkpoint whenever another `every` minutes have; return (minutes, iteration, samples,
+    path) of each saved checkpoint."""
+    start = time.perf_counter()
+    cfg = preset_config(preset, seed=seed, iterations=10**9, save_interval=10**9)
+    if run_dir.exists() and any(run_dir.glob("model_*.pt")):
+        raise FileExistsError(f"{run_dir} already holds checkpoints; remove it or pass another --out")
+    runner = Runner(cfg, run_dir)
+    logger = runner.open_logger()
+    saved, mark = [], every
+    try:
+        while (elapsed := (time.perf_counter() - start) / 60.0) < minutes:
+            if elapsed >= mark:
+                saved.append(_saved(runner, elapsed))
+                mark += every
+            runner.iterate(logger)
+            print(f"\r{elapsed:6.1f} min, iteration {runner.iteration}", end="", flush=True)
+    finally:
+        logger.close()
+    saved.append(_saved(runner, (time.perf_counter() - start) / 60.0))
+    print()
+    return saved
+
+
+def _saved(runner: Runner, minutes: float) -> dict:
+    path = runner.save()
+    return {
+        "minutes": round(minutes, 2),
+        "iteration": runner.iteration,
+        "samples": runner.samples,
+        "checkpoint": str(path),
+    }
+
+
+def run(
+    minutes: float = 30.0,
+    every: float = 5.0,
+    seed: int = 7,
+    preset: str = "cpu",
+    robots: int = 64,
+    out: Path = Path("logs/time_to_walk"),
+    json_path: Path | None = None,
+    label: str = "",
+) -> dict:
+    """Train `minutes`, check every saved checkpoint; JSON rows and a plot of E_vel."""
+    from forceloco.eval.check import check
+
+    json_path = json_path or out / "time_to_walk.json"
+    json_path.parent.mkdir(parents=True, exist_ok=True)  # fails now, not after the training
+    saved = train_for(minutes, every, out, preset, seed)
+    result = {
+        "benchmark": "time_to_walk",
+        "label": label,
+        "preset": preset,
+        "seed": seed,
+        "minutes": minutes,
+        "check": {"robots": robots, "seconds": 30.0},
+        "machine": machine(),
+        "rows": [],
+    }
+    for row in saved:
+        figures = check(Path(row["checkpoint"]), robots=robots, progress=False)
+        rmse = figures["force"]["force_rmse_n"]
+        result["rows"].append(
+            {
+                **{k: row[k] for k in ("minutes", "iteration", "samples")},
+                "E_vel": round(figures["walking"]["e_vel"], 4),
+                "falls": figures["walking"]["falls"],
+                "force_rmse_worst": None if not rmse else round(max(rmse.values()), 3),
+            }
+        )
+        json_path.write_text(json.dumps(result, indent=2) + "\n")
+    plot([json_path], json_path.with_suffix(".png"))
+    print(f"wrote {json_path} and {json_path.with_suffix('.png')}")
+    return result
+
+
+def plot(paths: list[Path], out: Path) -> Path:
+    """E_vel against wall minutes for one or more time-to-walk JSON files (one line each)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.6))
+    for path in paths:
+        data = json.loads(Path(path).read_text())
+        rows = data["rows"]
+        label = data.get("label") or Path(path).stem
+        ax.plot([r["minutes"] for r in rows], [r["E_vel"] for r in rows], "o-", label=label)
+    ax.axhline(0.2, color="grey", ls="--", lw=0.8)
+    ax.axhline(0.1, color="grey", ls=":", lw=0.8)
+    ax.set_xlabel("wall time (min), 2 threads")
+    ax.set_ylabel("E_vel (forceloco check)")
+    ax.set_ylim(0, 0.8)
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
