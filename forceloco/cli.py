@@ -18,7 +18,7 @@ from forceloco.train.config import Preset, Variant
 
 def bench(
     target: Annotated[
-        Literal["env", "learn", "train", "precision", "deploy", "time-to-walk"],
+        Literal["env", "learn", "train", "precision", "deploy", "time-to-walk", "kl"],
         tyro.conf.arg(help="what to benchmark"),
     ],
     /,
@@ -32,6 +32,7 @@ def bench(
     seed: int = 7,
     out: Path = Path("logs/time_to_walk"),
     label: str = "",
+    run: Path | None = None,
     json: Path | None = None,
 ) -> None:
     """Speed and memory benchmarks, measured side by side with a reference.
@@ -40,23 +41,31 @@ def bench(
         target: env (env step vs raw Batch.step), learn (PPO update vs rsl-rl-lib), train
             (rollout + update samples/s and their split), precision (fp32 vs bf16 loss curves),
             deploy (single-tick latency), time-to-walk (train the cpu preset for --minutes,
-            then `forceloco check` every checkpoint saved along the way).
+            then `forceloco check` every checkpoint saved along the way), kl (which
+            parameter group's update makes the KL, from a training checkpoint).
         envs: parallel environments (default: env 1024, learn 4096, train 1024, precision 256).
         steps: env: timed control steps (200); learn: steps per env in the batch (24).
         iterations: train: timed iterations; precision: iterations per run.
         nthread: env: physics threads (0 = all CPUs).
-        checkpoint: deploy: the checkpoint whose exported graph is timed.
+        checkpoint: deploy: the checkpoint whose exported graph is timed; kl: a run folder's
+            model_<iter>.pt (with optimizer state).
         minutes: time-to-walk: wall minutes of training.
         every: time-to-walk: minutes between checked checkpoints.
         seed: time-to-walk: training seed.
         out: time-to-walk: run folder of the training.
         label: time-to-walk: legend label of this measurement.
+        run: time-to-walk: score this existing run folder's checkpoints (by their recorded
+            training wall time) instead of training.
         json: write the figures here.
     """
-    if target == "time-to-walk":
+    if target == "kl":
+        from forceloco.bench import kl
+
+        kl.run(checkpoint, json_path=json)
+    elif target == "time-to-walk":
         from forceloco.bench import time_to_walk
 
-        time_to_walk.run(minutes, every, seed, "cpu", out=out, json_path=json, label=label)
+        time_to_walk.run(minutes, every, seed, "cpu", out=out, json_path=json, label=label, existing=run)
     elif target == "env":
         from forceloco.bench import env_step
 
@@ -111,7 +120,9 @@ def train(
         log_root: where run folders live.
         progress: show a progress bar.
     """
-    from forceloco.train.config import parse_overrides, preset_config
+    from forceloco.config import parse_assignments
+    from forceloco.train.config import preset_config
+    from forceloco.train.run_folder import run_folder
     from forceloco.train.runner import resume as resume_run
     from forceloco.train.runner import train as train_run
 
@@ -124,7 +135,7 @@ def train(
                 f"no run folder {run_dir} to resume; runs in {log_root}: "
                 + ", ".join(sorted(p.name for p in log_root.glob("*")))
             )
-        last = resume_run(run_dir, iterations, progress, parse_overrides(env))
+        last = resume_run(run_dir, iterations, progress, parse_assignments(env))
     else:
         cfg = preset_config(
             preset,
@@ -132,10 +143,10 @@ def train(
             num_envs=envs,
             iterations=iterations,
             seed=seed,
-            env=parse_overrides(env),
+            env=parse_assignments(env),
             init_from=None if init_from is None else str(init_from),
         )
-        run_dir = log_root / (run_name or f"{cfg.variant}_{cfg.preset}_s{cfg.seed}")
+        run_dir = run_folder(log_root, run_name or f"{cfg.variant}_{cfg.preset}_s{cfg.seed}")
         last = train_run(cfg, run_dir, progress)
     print(f"last checkpoint: {last}")
 
@@ -152,6 +163,7 @@ def check(
     friction: float | None = None,
 ) -> None:
     """Does a checkpoint walk (E_vel ≤ 0.2, no falls) and estimate force (RMSE ≤ 5 N at ±30 N)?
+    Exits 1 when a check fails.
 
     Args:
         robots: robots in the walking test.
@@ -166,7 +178,9 @@ def check(
     """
     from forceloco.eval.check import check as run
 
-    run(
+    if json is not None and not json.parent.is_dir():
+        raise FileNotFoundError(f"--json {json}: folder {json.parent} does not exist")
+    result = run(
         checkpoint,
         robots,
         seconds,
@@ -176,6 +190,8 @@ def check(
         true_estimates=true_estimates,
         friction=friction,
     )
+    if not all(result["pass"].values()):
+        raise SystemExit(1)  # a failed check fails the command, so scripts and CI can gate on it
 
 
 def curves(
@@ -212,7 +228,7 @@ def evaluate(
     resume: bool = False,
     progress: bool = True,
 ) -> None:
-    """Run the paper's protocols (SPEC §6) and write metrics.csv/json, figures and report.md.
+    """Run the paper's protocols (§IV-B–§IV-E) and write metrics.csv/json, figures and report.md.
 
     Args:
         checkpoint: one or more METHOD=PATH (file or run folder).
@@ -263,13 +279,15 @@ def _runtime(checkpoint: Path | None, onnx: Path | None):
     return Runtime(onnx_bytes(module), spec)
 
 
-LeashPath = Literal["straight", "turn180", "circle"]
+LeashPath = Literal["straight", "turn180", "circle", "figure8", "stopgo", "behind"]
+LeashMap = Literal["guided", "paper"]
 
 
 def leash(
     checkpoint: Path | None = None,
     onnx: Path | None = None,
     path: LeashPath = "turn180",
+    map: LeashMap = "guided",
     seconds: float = 20.0,
     out: Path = Path("out/leash"),
     video: bool = False,
@@ -283,26 +301,29 @@ def leash(
     Args:
         checkpoint: checkpoint file or folder (exported in memory), or
         onnx: an export folder (model.onnx + layout.json).
-        path: the handle's path: straight, turn180 (a 180° turn), circle (small radius).
+        path: the handle's path: straight, turn180 (a 180° turn), circle (small radius),
+            figure8, stopgo (the handle stops twice for 3 s), behind (it walks round behind).
+        map: guided (eq. (9) inside the guidance layer: filter, hysteresis, turn-round,
+            rate limits) or paper (eq. (9) alone, clipped to the trained ranges).
         seconds: trial length, s.
         out: output folder.
         video: also render an MP4 (slow on a CPU: about 10 frames/s).
     """
-    from forceloco.deploy.trials import leash_trial, write_leash_report
+    from forceloco.deploy.trials import leash_line, leash_trial, write_leash_report
+    from forceloco.interaction.guidance import PAPER, GuidanceConfig
 
     runtime = _runtime(checkpoint, onnx)
     frames: list | None = [] if video else None
-    result = leash_trial(runtime, path, seconds, frames=frames)
-    summary = write_leash_report(result, out, f"leash guidance ({path}), {runtime.spec['source_checkpoint']}")
+    guidance = PAPER if map == "paper" else GuidanceConfig()
+    result = leash_trial(runtime, path, seconds, frames=frames, guidance=guidance)
+    summary = write_leash_report(
+        result, out, f"leash guidance ({path}, {map} map), {runtime.spec['source_checkpoint']}"
+    )
     if frames:
         from forceloco.render.scene import write_video
 
         write_video(out / "leash.mp4", frames, fps=25.0)
-    print(
-        f"{path}: {'FELL, ' if summary['fell'] else ''}heading RMSE {summary['heading_rmse_deg']:.1f}°, "
-        f"distance to the handle path mean {summary['path_distance_mean_m']:.2f} m "
-        f"(max {summary['path_distance_max_m']:.2f} m), force RMSE {summary['force_rmse_n']:.2f} N"
-    )
+    print(leash_line(f"{path} ({map})", summary))
     print(f"wrote {out}/leash.csv, leash.png, summary.json" + (", leash.mp4" if frames else ""))
 
 
@@ -373,15 +394,46 @@ def deploy(
         AdapterConfig(robot_ip=robot_ip, dry_run=not live),
         on_command=lambda tick, phase, targets: rows.append([tick, phase, *np.round(targets.q, 5)]),
     )
-    reason = adapter.run(seconds)
+    try:
+        reason = adapter.run(seconds)
+    finally:  # the log also covers runs cut short (the damping stop was sent either way)
+        if log is not None:
+            with log.open("w", newline="") as f:
+                csv.writer(f).writerows([["tick", "phase", *[f"q_{i}" for i in range(12)]], *rows])
+            print(f"wrote {log}")
     print(
         f"{'live' if live else 'dry-run'}: {adapter.controller.ticks} ticks, {adapter.sent} packets sent, "
         f"final phase {adapter.controller.phase}" + (f" (tripped: {reason})" if reason else "")
     )
-    if log is not None:
-        with log.open("w", newline="") as f:
-            csv.writer(f).writerows([["tick", "phase", *[f"q_{i}" for i in range(12)]], *rows])
-        print(f"wrote {log}")
+    if reason:
+        raise SystemExit(1)
+
+
+def viewer(
+    checkpoint: Path | None = None,
+    onnx: Path | None = None,
+    leash: bool = False,
+    seconds: float | None = None,
+    screenshot: Path | None = None,
+) -> None:
+    """MuJoCo's interactive viewer with the policy walking in real time (needs a display).
+
+    Arrow keys: forward/back speed and turning; , and . step sideways; backspace stops; P
+    toggles a 5 kg payload. Double-click a body, then Ctrl + right-drag to push or pull it: the
+    applied force and the policy's estimate are drawn (orange, blue) and shown in N.
+
+    Args:
+        checkpoint: checkpoint file or folder (exported in memory), or
+        onnx: an export folder (model.onnx + layout.json).
+        leash: the estimated force leads the robot through the guidance layer (drag it).
+        seconds: close after this long (default: when the window is closed).
+        screenshot: write a PNG of the final state.
+    """
+    from forceloco.render.viewer import run_viewer
+
+    if seconds is not None and seconds <= 0:
+        raise ValueError(f"--seconds must be > 0, got {seconds}")
+    run_viewer(_runtime(checkpoint, onnx), leash=leash, seconds=seconds, screenshot=screenshot)
 
 
 COMMANDS = {
@@ -394,12 +446,21 @@ COMMANDS = {
     "export": export,
     "leash": leash,
     "deploy": deploy,
+    "viewer": viewer,
 }
 
 
 def main(argv: list[str] | None = None) -> None:
+    from forceloco.train.run_folder import TrainingStopped
+
     try:
         tyro.extras.subcommand_cli_from_dict(COMMANDS, args=argv, prog="forceloco")
+    except TrainingStopped as stop:
+        print(f"forceloco: {stop}", file=sys.stderr)
+        raise SystemExit(128 + stop.signum) from None
+    except KeyboardInterrupt:
+        print("forceloco: interrupted", file=sys.stderr)
+        raise SystemExit(130) from None
     except (
         ValueError,
         ConfigError,

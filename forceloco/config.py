@@ -1,9 +1,14 @@
-"""Helpers shared by every frozen-dataclass config: overrides by name with clear errors."""
+"""Helpers shared by every frozen-dataclass config: typed overrides by name with clear errors,
+and the plain nested dict a run folder and a checkpoint store (the resolved config tree)."""
 
 from __future__ import annotations
 
 import dataclasses
 import difflib
+import json
+import math
+import types
+import typing
 from typing import Any, TypeVar
 
 C = TypeVar("C")
@@ -13,25 +18,132 @@ class ConfigError(ValueError):
     """An override names a field that does not exist or gives it a value of the wrong kind."""
 
 
+def _fields(config_type: type) -> dict[str, Any]:
+    """Field name → resolved type annotation of a config dataclass."""
+    return typing.get_type_hints(config_type)
+
+
+def _unknown(key: str, known: dict, config_type: type, where: str) -> ConfigError:
+    close = difflib.get_close_matches(key, known, n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    return ConfigError(
+        f"unknown config key {where + key!r} for {config_type.__name__}{hint} (known: {', '.join(known)})"
+    )
+
+
+def coerce(value: Any, kind: Any, name: str) -> Any:
+    """`value` as a value of type annotation `kind` (bool, int, float, str, Literal, tuples,
+    optionals, nested configs from dicts); strings are parsed (``"false"``, ``"2.5"``,
+    ``"0.5,1.25"``). Raises ConfigError naming the key, the value and what was expected."""
+    origin, args = typing.get_origin(kind), typing.get_args(kind)
+    if dataclasses.is_dataclass(kind):
+        if dataclasses.is_dataclass(value):
+            return value
+        if not isinstance(value, dict):
+            raise ConfigError(f"{name} is a group of settings ({kind.__name__}), got {value!r}")
+        return from_dict(kind, value, where=f"{name}.")
+    if origin in (typing.Union, types.UnionType):
+        is_none = value is None or (isinstance(value, str) and value.lower() in ("none", "null"))
+        if is_none and type(None) in args:
+            return None
+        errors = []
+        for option in (a for a in args if a is not type(None)):
+            try:
+                return coerce(value, option, name)
+            except ConfigError as err:
+                errors.append(str(err))
+        raise ConfigError("; ".join(errors))
+    if origin is typing.Literal:
+        if value not in args:
+            raise ConfigError(f"{name} must be one of {', '.join(map(repr, args))}, got {value!r}")
+        return value
+    if origin is tuple:
+        items = value
+        if isinstance(value, str):
+            text = value.strip()
+            items = json.loads(text) if text.startswith("[") else [v for v in text.split(",") if v.strip()]
+        if not isinstance(items, list | tuple) or len(items) != len(args):
+            raise ConfigError(f"{name} takes {len(args)} comma-separated values, got {value!r}")
+        return tuple(coerce(v, a, f"{name}[{i}]") for i, (v, a) in enumerate(zip(items, args, strict=True)))
+    if kind is bool:
+        if isinstance(value, bool):
+            return value
+        text = str(value).strip().lower()
+        if text in ("true", "1", "yes", "on"):
+            return True
+        if text in ("false", "0", "no", "off"):
+            return False
+        raise ConfigError(f"{name} is true or false, got {value!r}")
+    if kind in (int, float):
+        if isinstance(value, bool):
+            raise ConfigError(f"{name} is a number, got {value!r}")
+        try:
+            number = kind(value) if not isinstance(value, str) else kind(json.loads(value.strip()))
+        except (ValueError, TypeError, json.JSONDecodeError):
+            raise ConfigError(
+                f"{name} is {'an integer' if kind is int else 'a number'}, got {value!r}"
+            ) from None
+        if kind is int and float(value) != number:
+            raise ConfigError(f"{name} is an integer, got {value!r}")
+        if not math.isfinite(number):
+            raise ConfigError(f"{name} must be finite, got {value!r}")
+        return number
+    if kind is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{name} is a string, got {value!r}")
+        return value
+    return value
+
+
 def apply_overrides(config: C, overrides: dict[str, Any], where: str = "") -> C:
-    """`config` with fields replaced; nested configs take dicts. Unknown names raise ConfigError."""
-    fields = {f.name: f for f in dataclasses.fields(config)}  # type: ignore[arg-type]
+    """`config` with fields replaced by typed values; nested configs take dicts. Unknown names
+    and values of the wrong kind raise ConfigError."""
+    known = _fields(type(config))
     changes: dict[str, Any] = {}
     for key, value in overrides.items():
-        if key not in fields:
-            close = difflib.get_close_matches(key, fields, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise ConfigError(
-                f"unknown config key {where + key!r} for {type(config).__name__}{hint} "
-                f"(known: {', '.join(fields)})"
-            )
+        if key not in known:
+            raise _unknown(key, known, type(config), where)
         current = getattr(config, key)
         if dataclasses.is_dataclass(current) and isinstance(value, dict):
-            value = apply_overrides(current, value, where=f"{where}{key}.")
-        changes[key] = value
-    return dataclasses.replace(config, **changes)  # type: ignore[type-var]
+            changes[key] = apply_overrides(current, value, where=f"{where}{key}.")
+        else:
+            changes[key] = coerce(value, known[key], where + key)
+    try:
+        return dataclasses.replace(config, **changes)  # type: ignore[type-var]
+    except ValueError as err:  # a config's own range checks (__post_init__)
+        raise ConfigError(f"{where or type(config).__name__ + ' '}{err}") from None
+
+
+def from_dict(config_type: type[C], data: dict[str, Any], where: str = "") -> C:
+    """A config of `config_type` from the plain nested dict `to_dict` wrote; every key must be
+    known (a saved config from other code fails loudly); missing keys take the defaults."""
+    return apply_overrides(config_type(), data, where)
+
+
+def parse_assignments(items: list[str]) -> dict[str, Any]:
+    """Nested overrides from KEY=VALUE strings with dotted keys, values kept as strings for
+    `apply_overrides` to type: ``["commands.resample_s=5"]`` → ``{"commands": {"resample_s": "5"}}``."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, raw = item.partition("=")
+        if not sep or not key:
+            raise ConfigError(f"override {item!r} must look like KEY=VALUE (e.g. commands.resample_s=5)")
+        *parents, leaf = key.split(".")
+        node = out
+        for name in parents:
+            node = node.setdefault(name, {})
+            if not isinstance(node, dict):
+                raise ConfigError(f"override {item!r}: {name!r} is given both a value and sub-keys")
+        node[leaf] = raw
+    return out
 
 
 def to_dict(config: Any) -> dict[str, Any]:
     """Plain nested dict of a config (for saving beside checkpoints and logs)."""
     return dataclasses.asdict(config)
+
+
+def require(condition: bool, message: str) -> None:
+    """Range check for a config's __post_init__: raise ValueError(message) unless `condition`."""
+    if not condition:
+        raise ValueError(message)

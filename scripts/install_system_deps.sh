@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Debian libraries for offscreen rendering on the CPU (MUJOCO_GL=egl, Mesa llvmpipe).
+# Debian libraries for offscreen rendering on the CPU (MUJOCO_GL=egl, Mesa llvmpipe), and
+# for the interactive viewer's tests: a virtual X display (Xvfb) and scripted input (xdotool).
 set -euo pipefail
-packages=(libegl1 libegl-mesa0 libgl1-mesa-dri libosmesa6)
+packages=(libegl1 libegl-mesa0 libgl1-mesa-dri libosmesa6 xvfb xdotool)
 missing=()
 for p in "${packages[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

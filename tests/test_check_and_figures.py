@@ -144,3 +144,29 @@ def test_check_walks_at_the_requested_friction(smoke_run, monkeypatch):
     assert pinned == [0.4] and result["walking_friction"] == 0.4
     with pytest.raises(ValueError, match="friction"):
         check.check(smoke_run, robots=2, seconds=0.2, friction=0.0)
+
+
+def test_check_exits_1_when_a_check_fails_and_validates_json_first(smoke_run, tmp_path):
+    out = tmp_path / "check.json"
+    with pytest.raises(SystemExit) as failed:  # a 3-iteration smoke policy neither walks nor estimates
+        cli.main(
+            [
+                "check",
+                str(smoke_run),
+                "--robots",
+                "2",
+                "--seconds",
+                "2.5",
+                "--force-robots",
+                "1",
+                "--json",
+                str(out),
+            ]
+        )
+    assert failed.value.code == 1 and json.loads(out.read_text())["pass"] == {
+        "walks": False,
+        "estimates_force": False,
+    }
+    with pytest.raises(SystemExit) as bad_path:
+        cli.main(["check", str(smoke_run), "--json", str(tmp_path / "missing" / "c.json")])
+    assert bad_path.value.code == 2

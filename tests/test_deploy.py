@@ -17,11 +17,15 @@ from forceloco.deploy.layout import LayoutError, deploy_layout
 from forceloco.deploy.runtime import InputError, Reading, Runtime
 from forceloco.deploy.sim import Leash, SimGo1, simulate
 from forceloco.env import layout
+from forceloco.env.config import CommandConfig
+from forceloco.interaction.leash import trained_limits
 from forceloco.interaction.tether import HandlePath
 from forceloco.nets.actor_critic import ActorCritic
 from forceloco.robot import go1
 
 SHIPPED = Path(__file__).resolve().parents[1] / "checkpoints" / "ours"
+
+LIMITS = trained_limits(CommandConfig())  # the shipped training ranges
 
 
 @pytest.fixture(scope="module")
@@ -70,7 +74,7 @@ def test_onnx_matches_pytorch(exported):
 
 def test_variants_without_estimate_export_nan_and_oracle_refuses():
     module = DeployModule(ActorCritic("dr"))
-    spec = deploy_layout("dr", module.estimates, "random", "")
+    spec = deploy_layout("dr", module.estimates, "random", "", LIMITS)
     runtime = Runtime(onnx_bytes(module), spec)
     out = runtime.infer(*realistic_inputs(module, 3))
     assert np.isfinite(out["action"]).all() and np.isnan(out["force"]).all() and not runtime.estimates
@@ -93,6 +97,17 @@ def test_runtime_refuses_a_mismatched_layout(exported, tmp_path):
         Runtime.load(tmp_path)
     with pytest.raises(FileNotFoundError, match="forceloco export"):
         Runtime.load(tmp_path / "missing")
+
+
+def test_runtime_refuses_a_corrupted_model(exported, tmp_path):
+    for name in ("layout.json", "model.onnx"):
+        (tmp_path / name).write_bytes((exported / name).read_bytes())
+    Runtime.load(tmp_path)
+    model = bytearray((tmp_path / "model.onnx").read_bytes())
+    model[len(model) // 2] ^= 0xFF
+    (tmp_path / "model.onnx").write_bytes(bytes(model))
+    with pytest.raises(LayoutError, match="SHA-256"):
+        Runtime.load(tmp_path)
 
 
 class Recorder:
@@ -120,7 +135,7 @@ def reading(**changes) -> Reading:
 
 def test_runtime_history_is_newest_first_and_filled_at_start():
     rec = Recorder()
-    rt = Runtime(rec, deploy_layout("ours", True, "", ""))
+    rt = Runtime(rec, deploy_layout("ours", True, "", "", LIMITS))
     rt.step(reading(gyro=np.array([1.0, 0, 0])), np.zeros(3))
     rt.step(reading(gyro=np.array([2.0, 0, 0])), np.zeros(3))
     first, second = rec.calls[0][1][0], rec.calls[1][1][0]
@@ -139,7 +154,7 @@ def test_runtime_observation_matches_the_env(eval_env_factory):
     for _ in range(5):
         obs = env.step(rng.uniform(-1, 1, size=(1, 12)))[0]
     b = env.backend
-    rt = Runtime(Recorder(), deploy_layout("ours", True, "", ""))
+    rt = Runtime(Recorder(), deploy_layout("ours", True, "", "", LIMITS))
     rt.last_action = env.actions[0].copy()
     r = Reading(
         joint_pos=b.joint_pos()[0], joint_vel=b.joint_vel()[0], gyro=b.qvel[0, 3:6], quaternion=b.qpos[0, 3:7]
@@ -161,7 +176,7 @@ def test_runtime_observation_matches_the_env(eval_env_factory):
     ],
 )
 def test_runtime_validates_inputs(changes, command, match):
-    rt = Runtime(Recorder(), deploy_layout("ours", True, "", ""))
+    rt = Runtime(Recorder(), deploy_layout("ours", True, "", "", LIMITS))
     with pytest.raises(InputError, match=match):
         rt.step(reading(**changes), command)
     with pytest.raises(InputError, match="history must have shape"):
@@ -199,15 +214,26 @@ def test_shipped_policy_walks_in_both_physics_through_the_runtime(exported):
 
 
 def test_leash_commands_come_from_the_estimate_only(exported):
-    rt = Runtime.load(exported)
-    leash = Leash(HandlePath("straight"))
-    res = simulate(rt, SimGo1("training", 0.005), 6.0, leash=leash)
-    from forceloco.interaction import leash_command, trained_limits
+    from forceloco.interaction import leash_command
+    from forceloco.interaction.guidance import PAPER
 
-    # each tick's command is M(previous tick's estimate), clipped to the trained ranges
-    want = leash_command(res["force_est"][:-1, :2], limits=trained_limits())
+    rt = Runtime.load(exported)
+    leash = Leash(HandlePath("straight"), guidance=PAPER)
+    res = simulate(rt, SimGo1("training", 0.005), 6.0, leash=leash)
+    # with the guidance layer off, each tick's command is M(previous tick's estimate), clipped
+    want = leash_command(res["force_est"][:-1, :2], limits=tuple(rt.spec["command_limits"]))
     np.testing.assert_allclose(res["command"][1:], want)
     assert res["pos"][-1, 0] > 1.0  # it was led forward
+
+
+@pytest.mark.parametrize("path", ["figure8", "stopgo", "behind"])
+def test_guided_leash_runs_every_new_path(exported, path):
+    from forceloco.deploy.trials import leash_trial, summarize
+
+    seconds = 8.0 if path == "stopgo" else 4.0  # stopgo: the first stop starts at 6 s
+    summary = summarize(leash_trial(Runtime.load(exported), path, seconds))
+    assert summary["yaw_sign_changes_per_s"] >= 0.0 and np.isfinite(summary["heading_rmse_deg"])
+    assert ("stop_speed_max_mps" in summary) == (path == "stopgo")
 
 
 def test_leash_cli_writes_report(exported, tmp_path, capsys):

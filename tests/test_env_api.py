@@ -218,3 +218,61 @@ def test_commands_standing_share_and_curriculum_ranges():
     for _ in range(10):
         cur.tick()
     assert cur.scale == pytest.approx(0.6)
+
+
+def test_setters_refuse_non_finite_values(eval_env_factory):
+    env = eval_env_factory(2)
+    env.reset()
+    for call, match in (
+        (lambda: env.set_force(np.array([np.nan, 0.0, 0.0])), "force_base must be finite"),
+        (lambda: env.set_command(np.array([np.inf, 0.0, 0.0])), "command must be finite"),
+        (lambda: env.set_push_interval(-1.0), "push interval must be > 0"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            call()
+    env.set_push_interval(np.inf)  # inf disables pushes
+
+
+def test_command_reversals_flip_the_current_command():
+    from forceloco.env.commands import reverse_some
+    from forceloco.env.config import CommandConfig
+
+    rng = np.random.default_rng(0)
+    current = np.array([[1.0, 0.5, -0.8], [0.0, 0.0, 0.0], [0.05, 0.05, 0.3]])
+    new = np.full((3, 3), 0.2)
+    np.testing.assert_array_equal(reverse_some(rng, current, new, CommandConfig()), new)  # share 0: off
+    out = reverse_some(rng, current, new, CommandConfig(reversal_share=1.0))
+    scale = -out[0] / current[0]
+    assert np.allclose(scale, scale[0]) and 0.5 <= scale[0] <= 1.0
+    np.testing.assert_array_equal(out[1], 0.0)  # standing stays standing
+    assert not out[2, :2].any() and out[2, 2] < 0  # a planar part below 0.1 m/s becomes zero
+
+
+def test_model_randomization_draws_gains_contacts_and_menagerie_feet():
+    env = forceloco.make_env(
+        64,
+        seed=3,
+        mode="train",
+        nthread=1,
+        randomization={
+            "kp_scale": "0.8,1.2",
+            "kd_scale": "0.5,1.5",
+            "contact_timeconst": "0.015,0.03",
+            "menagerie_share": 0.5,
+        },
+    )
+    env.reset()
+    b = env.backend
+    kp = b._per_sim["actuator_gainprm"][:, :, 0]
+    assert kp.min() >= 0.8 * go1.KP - 1e-9 and kp.max() <= 1.2 * go1.KP + 1e-9 and kp.std() > 0.5
+    np.testing.assert_array_equal(b._per_sim["actuator_biasprm"][:, :, 1], -kp)
+    timeconst = b._per_sim["geom_solref"][:, b.index.floor_geom, 0]
+    assert timeconst.min() >= 0.015 and timeconst.max() <= 0.03
+    menagerie = b._per_sim["opt.cone"] == 1  # mjCONE_ELLIPTIC
+    assert 10 < menagerie.sum() < 54
+    assert (b._per_sim["geom_condim"][menagerie][:, b.index.foot_geoms] == 6).all()
+    for _ in range(50):  # it steps without diverging
+        _, _, _, info = env.step(np.zeros((64, 12)))
+        assert info["diverged"] == 0
+    plain = forceloco.make_env(4, seed=3, mode="train", nthread=1)
+    assert plain.backend._per_sim == {}  # off by default: the model is shared, nothing drawn

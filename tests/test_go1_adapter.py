@@ -14,9 +14,13 @@ from forceloco.deploy.go1 import (
 )
 from forceloco.deploy.layout import deploy_layout
 from forceloco.deploy.runtime import Runtime
+from forceloco.env.config import CommandConfig
+from forceloco.interaction.leash import trained_limits
 from forceloco.robot import go1
 
 LEVEL = np.array([1.0, 0.0, 0.0, 0.0])
+
+LIMITS = trained_limits(CommandConfig())  # the shipped training ranges
 
 
 class ConstantBackend:
@@ -34,7 +38,7 @@ class ConstantBackend:
 
 def make(**cfg):
     backend = ConstantBackend()
-    rt = Runtime(backend, deploy_layout("ours", True, "", ""))
+    rt = Runtime(backend, deploy_layout("ours", True, "", "", LIMITS))
     config = AdapterConfig(soft_start_s=0.02, connect_timeout_s=0.01, **cfg)  # 10-tick ramp, 5-tick wait
     return LowLevelController(rt, lambda t: np.zeros(3), config), backend
 
@@ -113,13 +117,14 @@ def _loopback_adapter(dry_run: bool):
     robot = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     robot.bind(("127.0.0.1", 0))
     robot.settimeout(0.2)
-    rt = Runtime(ConstantBackend(), deploy_layout("ours", True, "", ""))
+    rt = Runtime(ConstantBackend(), deploy_layout("ours", True, "", "", LIMITS))
     config = AdapterConfig(
         robot_ip="127.0.0.1",
         robot_port=robot.getsockname()[1],
         local_port=0,
         dry_run=dry_run,
         connect_timeout_s=0.01,
+        stop_s=0.02,  # a 10-tick damping stop ends every run
     )
     return Go1Adapter(rt, lambda t: np.zeros(3), config), robot
 
@@ -135,10 +140,10 @@ def _received(robot: socket.socket) -> list[bytes]:
 
 def test_sdk_over_loopback_sends_damping_when_no_robot_answers():
     adapter, robot = _loopback_adapter(dry_run=False)
-    reason = adapter.run(0.04)  # 20 ticks at 500 Hz
+    reason = adapter.run(0.04)  # 20 ticks at 500 Hz, then the 10-tick damping stop
     packets = _received(robot)
     assert "no LowState" in reason and adapter.controller.phase == "damping"
-    assert len(packets) == adapter.sent == 20 and len({len(p) for p in packets}) == 1
+    assert len(packets) == adapter.sent == 30 and len({len(p) for p in packets}) == 1
     assert all(adapter.cmd.motorCmd[i].Kp == 0.0 for i in range(12))
 
 
@@ -157,3 +162,128 @@ def test_a_non_finite_policy_output_trips_instead_of_commanding():
     while backend.calls == calls:  # up to the next policy tick
         out = ctl(state(20 + ctl.ticks, go1.Q_NOMINAL))
     assert ctl.phase == "damping" and "non-finite action" in ctl.trip_reason and np.all(out.kp == 0)
+
+
+def _scripted_adapter(monkeypatch, backend=None, **cfg):
+    """A loopback adapter (real SDK objects) whose LowState is a level robot at q_nominal with a
+    tick counter that advances every read; records (phase, kp) of every tick."""
+    pytest.importorskip("unitree_legged_sdk")
+    import forceloco.deploy.go1 as go1_adapter
+
+    counter = iter(range(1, 10**9))
+    monkeypatch.setattr(go1_adapter, "low_reading", lambda s: state(next(counter), go1.Q_NOMINAL))
+    adapter, _robot = _loopback_adapter(dry_run=False)
+    adapter.cfg = adapter.controller.cfg = AdapterConfig(
+        **{**adapter.cfg.__dict__, "soft_start_s": 0.02, **cfg}
+    )
+    if backend is not None:
+        adapter.controller.runtime.backend = backend
+    log = []
+    adapter.on_command = lambda tick, phase, targets: log.append((phase, float(targets.kp.max())))
+    return adapter, log
+
+
+STOP_TICKS = 10  # stop_s 0.02 s at 500 Hz
+
+
+def _ends_with_damping(log):
+    assert [p for p, _ in log[-STOP_TICKS:]] == ["damping"] * STOP_TICKS
+    assert all(kp == 0.0 for _, kp in log[-STOP_TICKS:])
+    assert any(p == "policy" for p, _ in log)  # it did walk before
+
+
+def test_a_normal_end_sends_the_damping_stop(monkeypatch):
+    adapter, log = _scripted_adapter(monkeypatch)
+    assert adapter.run(0.1) is None
+    _ends_with_damping(log)
+
+
+def test_an_exception_still_sends_the_damping_stop(monkeypatch):
+    class Broken(ConstantBackend):
+        def __call__(self, obs, history):
+            if self.calls >= 2:
+                raise RuntimeError("inference crashed")
+            return super().__call__(obs, history)
+
+    adapter, log = _scripted_adapter(monkeypatch, backend=Broken())
+    with pytest.raises(RuntimeError, match="inference crashed"):
+        adapter.run(0.5)
+    _ends_with_damping(log)
+
+
+@pytest.mark.parametrize("signum", ["SIGINT", "SIGTERM"])
+def test_sigint_and_sigterm_send_the_damping_stop(monkeypatch, signum):
+    import os
+    import signal
+    import threading
+
+    adapter, log = _scripted_adapter(monkeypatch)
+    timer = threading.Timer(0.15, os.kill, (os.getpid(), getattr(signal, signum)))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        adapter.run(5.0)
+    timer.join()
+    _ends_with_damping(log)
+    assert len(log) < 5.0 / 0.002  # it stopped early
+
+
+def test_a_tick_counter_that_jumps_trips():
+    ctl, _ = make()
+    for k in range(12):
+        ctl(state(k + 1, go1.Q_NOMINAL))
+    ctl(state(5, go1.Q_NOMINAL))  # backwards
+    assert ctl.phase == "damping" and "tick jumped from 12 to 5" in ctl.trip_reason
+    ctl, _ = make()
+    for k in range(12):
+        ctl(state(k + 1, go1.Q_NOMINAL))
+    ctl(state(10_000, go1.Q_NOMINAL))  # far forward
+    assert "tick jumped" in ctl.trip_reason
+
+
+def test_a_stall_of_the_loop_does_not_trip_the_stale_check(monkeypatch):
+    """A 50 ms stall used to be followed by a burst of catch-up ticks reading one LowState."""
+    import time
+
+    pytest.importorskip("unitree_legged_sdk")
+    import forceloco.deploy.go1 as go1_adapter
+
+    start = time.perf_counter()
+    # the robot streams at 500 Hz whatever our loop does: the tick follows wall time
+    monkeypatch.setattr(
+        go1_adapter,
+        "low_reading",
+        lambda s: state(1 + int((time.perf_counter() - start) / 0.002), go1.Q_NOMINAL),
+    )
+    adapter, _ = _loopback_adapter(dry_run=True)
+    adapter.cfg = adapter.controller.cfg = AdapterConfig(**{**adapter.cfg.__dict__, "soft_start_s": 0.02})
+    tick = adapter.tick
+    calls = {"n": 0}
+
+    def stalling_tick():
+        calls["n"] += 1
+        if calls["n"] == 40:
+            time.sleep(0.05)
+        return tick()
+
+    adapter.tick = stalling_tick
+    assert adapter.run(0.3) is None, adapter.controller.trip_reason
+
+
+def test_runtime_limits_commands_and_joint_targets():
+    backend = ConstantBackend()
+    rt = Runtime(backend, deploy_layout("ours", True, "", "", LIMITS))
+    reading = state(1, go1.Q_NOMINAL).reading()
+    out = rt.step(reading, np.array([50.0, 0.0, 0.0]))
+    assert rt.observe(reading, np.array([50.0, 0.0, 0.0]))[-3] == 50.0  # observe alone does not clip
+    assert rt.history.buffer[0, 42] == pytest.approx(LIMITS[0])  # the policy saw the clipped command
+    backend.action = 1e4  # q_des far outside the joint ranges
+    out = rt.step(reading, np.zeros(3))
+    assert np.all(out.q_des <= go1.JOINT_UPPER) and np.all(out.q_des >= go1.JOINT_LOWER)
+    from forceloco.deploy.runtime import MAX_TARGET_STEP, InputError
+
+    assert np.abs(out.q_des - (go1.Q_NOMINAL + 0.2)).max() <= MAX_TARGET_STEP + 1e-12
+    with pytest.raises(InputError, match="gravity must be a unit vector"):
+        rt.step(
+            type(reading)(reading.joint_pos, reading.joint_vel, reading.gyro, gravity=np.zeros(3)),
+            np.zeros(3),
+        )

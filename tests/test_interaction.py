@@ -1,10 +1,11 @@
-"""Leash map (eq. 7), Lemma 1 and Remark 1, heading reference, tether and handle paths."""
+"""Leash map (eq. 9), Lemma 1 and Remark 1, heading reference, tether and handle paths."""
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from forceloco.env.config import CommandConfig
 from forceloco.interaction import (
     bidirectional_smooth,
     command_error_bounds,
@@ -37,7 +38,7 @@ def test_leash_map_any_leading_shape_and_clipping():
     cmd = leash_command(f)
     assert cmd.shape == (4, 5, 3)
     np.testing.assert_allclose(cmd[2, 3], leash_command(f[2, 3]))
-    limits = trained_limits()
+    limits = trained_limits(CommandConfig())
     clipped = leash_command(f, limits=limits)
     assert np.all(np.abs(clipped) <= np.array(limits) + 1e-12)
     inside = np.all(np.abs(cmd) <= limits, axis=-1)

@@ -55,9 +55,21 @@ def test_wrong_variant_and_missing_checkpoint_are_clear(ours_run, tmp_path):
     junk.write_text("hello")
     with pytest.raises(checkpoint.CheckpointError, match="not a forceloco checkpoint"):
         checkpoint.load(junk)
-    torch.save({"format": 1, "layout": {"policy": 48}}, tmp_path / "old.pt")
+    checkpoint.write(tmp_path / "old.pt", {"layout": {"policy": 48}})
     with pytest.raises(checkpoint.CheckpointError, match="layout"):
         checkpoint.load(tmp_path / "old.pt")
+    torch.save({"format": 1, "model": {}}, tmp_path / "v1.pt")
+    with pytest.raises(checkpoint.CheckpointError, match="format 2 expected"):
+        checkpoint.load(tmp_path / "v1.pt")
+
+
+def test_a_corrupted_checkpoint_is_refused(ours_run, tmp_path):
+    data = bytearray((ours_run / "model_3.pt").read_bytes())
+    middle = len(data) // 2
+    data[middle : middle + 400] = bytes(b ^ 0xFF for b in data[middle : middle + 400])
+    (tmp_path / "bad.pt").write_bytes(bytes(data))
+    with pytest.raises(checkpoint.CheckpointError, match=r"corrupted|damaged"):
+        checkpoint.load(tmp_path / "bad.pt")
 
 
 @pytest.mark.parametrize("variant", ["dr", "ia", "oracle"])
@@ -81,30 +93,50 @@ def test_slim_checkpoint_loads_for_inference_but_not_for_resume(ours_run, tmp_pa
         runner.restore(ckpt)
 
 
-def test_env_overrides_parse_merge_and_reach_the_env(tmp_path):
-    from forceloco.config import ConfigError
-    from forceloco.train.config import merge, parse_overrides
+def test_env_overrides_are_typed_validated_and_reach_the_env(tmp_path):
+    from forceloco.config import ConfigError, parse_assignments
     from forceloco.train.runner import Runner
 
-    env = parse_overrides(["commands.resample_s=5", "disturbances.pushes=false", "episode_s=10"])
-    assert env == {"commands": {"resample_s": 5}, "disturbances": {"pushes": False}, "episode_s": 10}
-    assert merge({"commands": {"standing_share": 0.2}}, env)["commands"] == {
-        "standing_share": 0.2,
-        "resample_s": 5,
-    }
-    with pytest.raises(ValueError, match="KEY=VALUE"):
-        parse_overrides(["resample_s"])
-    runner = Runner(preset_config("smoke", env=env), tmp_path / "run")
+    env = parse_assignments(["commands.resample_s=5", "disturbances.pushes=False", "episode_s=10"])
+    assert env == {"commands": {"resample_s": "5"}, "disturbances": {"pushes": "False"}, "episode_s": "10"}
+    cfg = preset_config("smoke", env=env)
+    assert cfg.env.commands.resample_s == 5.0 and cfg.env.disturbances.pushes is False
+    assert cfg.env.commands.standing_share == 0.15  # untouched fields keep their defaults
+    with pytest.raises(ConfigError, match="KEY=VALUE"):
+        parse_assignments(["resample_s"])
+    runner = Runner(cfg, tmp_path / "run")
     assert runner.env.cfg.commands.resample_s == 5 and runner.env.max_steps == 500
-    with pytest.raises(ConfigError, match="resample_s"):
-        Runner(preset_config("smoke", env={"commands": {"resample": 5}}), tmp_path / "bad")
+    bad = {
+        "did you mean 'resample_s'": {"commands": {"resample": "5"}},
+        "resample_s is a number, got 'abc'": {"commands": {"resample_s": "abc"}},
+        "resample_s must be > 0": {"commands": {"resample_s": "-1"}},
+        "pushes is true or false": {"disturbances": {"pushes": "maybe"}},
+        "friction_range takes 2": {"disturbances": {"friction_range": "0.5"}},
+        "low ≤ high": {"disturbances": {"friction_range": "1.2,0.5"}},
+    }
+    for message, changes in bad.items():
+        with pytest.raises(ConfigError, match=message):
+            preset_config("smoke", env=changes)
+    ranged = preset_config("smoke", env={"disturbances": {"friction_range": "0.4,1.0"}})
+    assert ranged.env.disturbances.friction_range == (0.4, 1.0)
+
+
+def test_run_folder_and_checkpoint_hold_the_resolved_config(ours_run):
+    import json
+
+    from forceloco.train.config import config_from_dict
+
+    saved = json.loads((ours_run / "config.json").read_text())
+    assert saved["env"]["rewards"]["base_height"] == -50.0  # every field, not only overrides
+    assert saved["env"]["disturbances"]["force_max"] == 70.0
+    assert config_from_dict(saved) == config_from_dict(checkpoint.load(ours_run)["config"])
 
 
 def test_resume_with_env_overrides_saves_them(ours_run):
     import json
 
-    resume(ours_run, iterations=8, progress=False, env={"commands": {"resample_s": 5.0}})
-    assert checkpoint.load(ours_run)["config"]["env"] == {"commands": {"resample_s": 5.0}}
+    resume(ours_run, iterations=8, progress=False, env={"commands": {"resample_s": "5"}})
+    assert checkpoint.load(ours_run)["config"]["env"]["commands"]["resample_s"] == 5.0
     assert json.loads((ours_run / "config.json").read_text())["env"]["commands"]["resample_s"] == 5.0
 
 

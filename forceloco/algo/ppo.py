@@ -1,4 +1,4 @@
-"""PPO with rsl_rl's semantics plus c·L_adapt through the shared context (SPEC §5).
+"""PPO with rsl_rl's semantics plus c·L_adapt through the shared context (§III-D, eq. (5)).
 
 Clipped surrogate and clipped value loss, entropy bonus, batch-normalized advantages,
 per-minibatch adaptive-KL learning rate, gradient clipping, one Adam over all parameters.
@@ -31,6 +31,11 @@ class PPOConfig:
     epochs: int = 5
     minibatches: int = 4
     max_grad_norm: float = 1.0
+    #: the context encoder's (estimator's, VAE's) learning rate as a share of the scheduled
+    #: one. Its 450-input first layer makes its Adam steps ≈ 10× more KL per unit of lr than
+    #: the actor's (measured by `forceloco bench kl`), so with one lr the adaptive-KL schedule
+    #: held everything near 1e−5; at 0.1 both make a like share of the KL (docs/design.md, PPO)
+    context_lr_scale: float = 0.1
     bf16: bool = True  # autocast rollout and update forwards (CPUs with AMX/AVX512-bf16)
 
 
@@ -75,8 +80,21 @@ class PPO:
         self.policy = policy
         self.cfg = cfg
         self.learning_rate = cfg.learning_rate
-        self.optimizer = torch.optim.Adam(policy.parameters(), lr=cfg.learning_rate)
+        context = {id(p) for p in policy.context.parameters()}
+        groups = [
+            {"params": [p for p in policy.parameters() if id(p) not in context], "lr_scale": 1.0},
+            {"params": list(policy.context.parameters()), "lr_scale": cfg.context_lr_scale},
+        ]
+        # one Adam over (ψ, θ, φ); the context group steps at lr × context_lr_scale
+        self.optimizer = torch.optim.Adam([g for g in groups if g["params"]], lr=cfg.learning_rate)
+        self.set_learning_rate(cfg.learning_rate)
         self.generator = torch.Generator().manual_seed(seed)
+
+    def set_learning_rate(self, lr: float) -> None:
+        """The scheduled learning rate; each parameter group steps at lr × its lr_scale."""
+        self.learning_rate = lr
+        for group in self.optimizer.param_groups:
+            group["lr"] = lr * group["lr_scale"]
 
     def update(self, storage: RolloutStorage) -> dict[str, float]:
         """5 epochs × 4 minibatches over the rollout; returns mean losses and the final lr."""
@@ -99,9 +117,7 @@ class PPO:
 
                 with torch.no_grad():
                     kl = float(gaussian_kl(batch["mean"], old_std, mean, std))
-                self.learning_rate = adapt_learning_rate(self.learning_rate, kl, cfg)
-                for group in self.optimizer.param_groups:
-                    group["lr"] = self.learning_rate
+                self.set_learning_rate(adapt_learning_rate(self.learning_rate, kl, cfg))
 
                 surrogate = surrogate_loss(log_prob, batch["log_prob"], batch["advantages"], cfg.clip)
                 value_loss = clipped_value_loss(value, batch["value"], batch["returns"], cfg.clip)

@@ -1,7 +1,8 @@
 """Time to walk: train a preset for M minutes of wall time, saving a checkpoint every few
 minutes, then score each saved checkpoint with `forceloco check` (E_vel, falls, worst ±30 N
 force RMSE). The checks run after the training budget so that they take no CPU time from it;
-each row is written to the JSON as soon as it is measured."""
+each row is written to the JSON as soon as it is measured. Or score an existing run folder:
+its checkpoints record their training wall time (`wall_s`)."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import time
 from pathlib import Path
 
 from forceloco.bench.common import machine
+from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
 from forceloco.train.runner import Runner
 
@@ -39,6 +41,34 @@ def train_for(minutes: float, every: float, run_dir: Path, preset: str, seed: in
     return saved
 
 
+def from_run(run_dir: Path, minutes: float, every: float) -> list[dict]:
+    """For each multiple of `every` up to `minutes`: the newest checkpoint of `run_dir` written
+    by then (by its recorded training wall time)."""
+    found = []
+    for path in checkpoint.all_checkpoints(run_dir):
+        ckpt = checkpoint.load(path)
+        if "wall_s" not in ckpt:
+            raise checkpoint.CheckpointError(f"{path} records no training wall time (wall_s)")
+        found.append(
+            {
+                "minutes": round(ckpt["wall_s"] / 60.0, 2),
+                "iteration": ckpt["iteration"],
+                "samples": ckpt["samples"],
+                "checkpoint": str(path),
+            }
+        )
+    picked: list[dict] = []
+    mark = every
+    while mark <= minutes + 1e-9:
+        before = [row for row in found if row["minutes"] <= mark]
+        if before and (not picked or before[-1] is not picked[-1]):
+            picked.append(before[-1])
+        mark += every
+    if not picked:
+        raise ValueError(f"{run_dir} has no checkpoint within its first {every:g} minutes")
+    return picked
+
+
 def _saved(runner: Runner, minutes: float) -> dict:
     path = runner.save()
     return {
@@ -55,28 +85,39 @@ def run(
     seed: int = 7,
     preset: str = "cpu",
     robots: int = 64,
+    seconds: float = 30.0,
+    force_robots: int = 16,
     out: Path = Path("logs/time_to_walk"),
     json_path: Path | None = None,
     label: str = "",
+    existing: Path | None = None,
 ) -> dict:
-    """Train `minutes`, check every saved checkpoint; JSON rows and a plot of E_vel."""
+    """Train `minutes` (or take the checkpoints of the `existing` run folder), check every
+    saved checkpoint; JSON rows and a plot of E_vel."""
     from forceloco.eval.check import check
 
-    json_path = json_path or out / "time_to_walk.json"
+    json_path = json_path or (existing or out) / "time_to_walk.json"
     json_path.parent.mkdir(parents=True, exist_ok=True)  # fails now, not after the training
-    saved = train_for(minutes, every, out, preset, seed)
+    if existing is not None:
+        saved = from_run(existing, minutes, every)
+        cfg = checkpoint.load(saved[-1]["checkpoint"])["config"]
+        preset, seed = cfg["preset"], cfg["seed"]
+    else:
+        saved = train_for(minutes, every, out, preset, seed)
     result = {
         "benchmark": "time_to_walk",
         "label": label,
         "preset": preset,
         "seed": seed,
         "minutes": minutes,
-        "check": {"robots": robots, "seconds": 30.0},
+        "check": {"robots": robots, "seconds": seconds, "force_robots": force_robots},
         "machine": machine(),
         "rows": [],
     }
     for row in saved:
-        figures = check(Path(row["checkpoint"]), robots=robots, progress=False)
+        figures = check(
+            Path(row["checkpoint"]), robots=robots, seconds=seconds, force_robots=force_robots, progress=False
+        )
         rmse = figures["force"]["force_rmse_n"]
         result["rows"].append(
             {

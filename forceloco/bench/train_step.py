@@ -23,6 +23,7 @@ def run(num_envs: int = 1024, iterations: int = 5, bf16: bool = True, json_path:
         Runner(cfg, Path(tmp)).train(progress=False)
         stats = read_csv(Path(tmp) / "metrics.csv")
     collect = float(np.mean(stats["perf/collect_s"][1:]))
+    physics = float(np.mean(stats["perf/physics_s"][1:]))
     update = float(np.mean(stats["perf/update_s"][1:]))
     samples = num_envs * cfg.steps_per_env
     result = {
@@ -31,6 +32,8 @@ def run(num_envs: int = 1024, iterations: int = 5, bf16: bool = True, json_path:
         "steps_per_env": cfg.steps_per_env,
         "bf16": bf16,
         "collect_s": collect,
+        "physics_s": physics,
+        "collect_overhead_over_physics": (collect - physics) / physics,
         "update_s": update,
         "samples_per_s": samples / (collect + update),
         "collect_share": collect / (collect + update),
@@ -39,6 +42,11 @@ def run(num_envs: int = 1024, iterations: int = 5, bf16: bool = True, json_path:
     rows = [
         ("iteration", f"{num_envs} envs × {cfg.steps_per_env} steps, mean of {iterations} after warm-up"),
         ("rollout (env + policy)", f"{collect:.2f} s ({collect / (collect + update):.0%})"),
+        ("  of it Batch.step physics", f"{physics:.2f} s"),
+        (
+            "  rollout − physics",
+            f"{collect - physics:.2f} s = {(collect - physics) / physics:.0%} of physics",
+        ),
         ("PPO update" + (" (bf16)" if bf16 else " (fp32)"), f"{update:.2f} s"),
         ("end to end", f"{result['samples_per_s']:,.0f} samples/s"),
         ("peak RSS", f"{result['peak_rss_mib']:.0f} MiB"),

@@ -18,8 +18,10 @@ from torch import nn
 
 from forceloco.deploy.layout import LAYOUT_FILE, MODEL_FILE, deploy_layout
 from forceloco.env import layout
+from forceloco.interaction.leash import trained_limits
 from forceloco.nets.actor_critic import ActorCritic
 from forceloco.train import checkpoint
+from forceloco.train.config import config_from_dict
 
 OPSET = 17
 
@@ -62,7 +64,10 @@ def load_module(path: Path) -> tuple[DeployModule, dict]:
     policy.load_state_dict(ckpt["model"])
     module = DeployModule(policy)
     digest = hashlib.sha256(file.read_bytes()).hexdigest()
-    return module, deploy_layout(policy.variant, module.estimates, str(path), digest)
+    commands = config_from_dict(ckpt["config"]).env.commands  # the ranges it was trained on
+    return module, deploy_layout(
+        policy.variant, module.estimates, str(path), digest, trained_limits(commands)
+    )
 
 
 def onnx_bytes(module: DeployModule) -> bytes:
@@ -87,7 +92,9 @@ def export(path: Path, out: Path) -> Path:
     """Write out/model.onnx and out/layout.json for the checkpoint at `path`; return `out`."""
     module, spec = load_module(path)
     out.mkdir(parents=True, exist_ok=True)
-    (out / MODEL_FILE).write_bytes(onnx_bytes(module))
+    model = onnx_bytes(module)
+    (out / MODEL_FILE).write_bytes(model)
+    spec["model_sha256"] = hashlib.sha256(model).hexdigest()  # the runtime verifies it on load
     (out / LAYOUT_FILE).write_text(json.dumps(spec, indent=2) + "\n")
     return out
 

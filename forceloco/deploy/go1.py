@@ -4,15 +4,21 @@ A 500 Hz loop receives LowState, checks it, and sends LowCmd position targets wi
 Kd 1 through the SDK's PositionLimit and PowerProtect. Phases: passive damping until the
 first LowState arrives (tripping after 1 s without one); a soft start from the measured pose
 to q_nominal; then the runtime runs every 10th tick (50 Hz) and its targets are held in
-between. Any trip (tilt > 45°, a non-finite reading, or a state older than 3 ticks) latches a
-damping stop (Kp 0, Kd 3). Dry-run (the default) never sends a packet.
+between. Any trip (tilt > 45°, a non-finite reading, a state older than 3 ticks, a tick counter
+that jumps) latches a damping stop (Kp 0, Kd 3). Every run ends with `stop_s` of damping
+packets, whether it ends normally, by an exception, SIGINT or SIGTERM. The runtime clips
+commands to the model's trained ranges and joint targets to the Go1's joint ranges and rate.
+Dry-run (the default) never sends a packet.
 The SDK's joint order (FR_0 … RL_2) is forceloco's canonical order: no remapping.
 """
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -45,6 +51,8 @@ class AdapterConfig:
     soft_start_s: float = 2.0
     tilt_limit_deg: float = 45.0
     stale_ticks: int = 3
+    max_tick_jump: int = 100  # LowState ticks between two readings beyond this trip
+    stop_s: float = 1.0  # damping sent at the end of every run, s
     connect_timeout_s: float = 1.0  # waiting for the first LowState
     dry_run: bool = True
 
@@ -90,6 +98,8 @@ class LowLevelController:
         for name in ("joint_pos", "joint_vel", "quaternion", "gyro"):
             if not np.isfinite(getattr(r, name)).all():
                 return f"non-finite {name}"
+        if self._last_tick is not None and not 0 <= r.tick - self._last_tick <= self.cfg.max_tick_jump:
+            return f"LowState tick jumped from {self._last_tick} to {r.tick}"
         self._same_tick = self._same_tick + 1 if r.tick == self._last_tick else 0
         self._last_tick = r.tick
         if self._same_tick > self.cfg.stale_ticks:
@@ -107,6 +117,10 @@ class LowLevelController:
         """Latch the damping stop (the first reason is kept)."""
         if self.phase != "damping":
             self.phase, self.trip_reason = "damping", reason
+
+    def finish(self) -> None:
+        """End of a run: damping from now on (a trip's reason, if any, is kept)."""
+        self.phase = "damping"
 
     def damping(self) -> MotorTargets:
         n = go1.NUM_JOINTS
@@ -219,11 +233,57 @@ class Go1Adapter:
             self.on_command(self.controller.ticks, self.controller.phase, targets)
         return targets
 
-    def run(self, seconds: float) -> str | None:
-        """Tick at 500 Hz for `seconds`; returns the trip reason, if any."""
+    def _loop(self, ticks: int) -> None:
+        """`ticks` ticks at 500 Hz. After a stall the loop resynchronizes instead of bursting
+        through the missed ticks (which would read one LowState many times)."""
         next_time = time.perf_counter()
-        for _ in range(round(seconds / LOW_DT)):
+        for _ in range(ticks):
             self.tick()
             next_time += LOW_DT
-            time.sleep(max(0.0, next_time - time.perf_counter()))
+            now = time.perf_counter()
+            if now > next_time + LOW_DT:  # behind by more than a tick: drop the missed ones
+                next_time = now
+            time.sleep(max(0.0, next_time - now))
+
+    def run(self, seconds: float) -> str | None:
+        """Tick at 500 Hz for `seconds`, then send `stop_s` of damping; the damping stop is
+        sent whatever ends the run (SIGINT and SIGTERM raise KeyboardInterrupt once it is
+        sent). Returns the trip reason, if any."""
+        with _interrupt_on_sigterm():
+            try:
+                self._loop(round(seconds / LOW_DT))
+            finally:
+                with _signals_ignored():  # a second Ctrl-C must not cut the damping stop short
+                    self.controller.finish()
+                    self._loop(round(self.cfg.stop_s / LOW_DT))
         return self.controller.trip_reason
+
+
+def _raise_interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt(signal.Signals(signum).name)
+
+
+@contextmanager
+def _interrupt_on_sigterm() -> Iterator[None]:
+    """SIGTERM raises KeyboardInterrupt like SIGINT, so both reach the damping stop."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+@contextmanager
+def _signals_ignored() -> Iterator[None]:
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)

@@ -9,8 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 from forceloco.env import layout
-from forceloco.env.config import CommandConfig
-from forceloco.interaction.leash import DEAD_ZONE, GAINS, trained_limits
+from forceloco.interaction.leash import DEAD_ZONE, GAINS
 from forceloco.robot import go1
 
 FORMAT = "forceloco-deploy/1"
@@ -28,8 +27,15 @@ def _segments(lay: layout.Layout) -> list[dict[str, Any]]:
     return [{"name": s.name, "size": s.size, "unit": s.unit, "frame": s.frame} for s in lay.segments]
 
 
-def deploy_layout(variant: str, estimates: bool, source: str, sha256: str) -> dict[str, Any]:
-    """The layout JSON of an exported model."""
+def deploy_layout(
+    variant: str,
+    estimates: bool,
+    source: str,
+    sha256: str,
+    command_limits: tuple[float, float, float],
+) -> dict[str, Any]:
+    """The layout JSON of an exported model; `command_limits`: the half-ranges (v_x m/s,
+    v_y m/s, ω_z rad/s) of the commands its checkpoint was trained on."""
     return {
         "format": FORMAT,
         "variant": variant,
@@ -57,14 +63,14 @@ def deploy_layout(variant: str, estimates: bool, source: str, sha256: str) -> di
         "kd": go1.KD,
         "torque_limit": go1.TORQUE_LIMIT.tolist(),
         "control_dt": go1.CONTROL_DT,
-        "command_limits": list(trained_limits(CommandConfig())),
+        "command_limits": list(command_limits),
         "leash": {"dead_zone_n": DEAD_ZONE, "gains": list(GAINS)},
     }
 
 
 def check_layout(spec: dict[str, Any], where: str = "layout.json") -> None:
     """Raise LayoutError naming the first field in which `spec` differs from this code."""
-    expected = deploy_layout(spec.get("variant", ""), bool(spec.get("estimates")), "", "")
+    expected = deploy_layout(spec.get("variant", ""), bool(spec.get("estimates")), "", "", (0.0, 0.0, 0.0))
     for key in CHECKED:
         if spec.get(key) != expected[key]:
             raise LayoutError(

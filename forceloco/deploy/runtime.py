@@ -1,11 +1,12 @@
 """The 50 Hz deployment runtime: numpy + onnxruntime only (importing it loads no torch).
 
-Each tick turns raw sensor readings into o_t (SPEC §2), pushes it into the newest-first
+Each tick turns raw sensor readings into o_t (eq. (2)), pushes it into the newest-first
 history, runs the exported graph and returns the joint targets and the physical estimates.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -14,11 +15,14 @@ from typing import Any
 
 import numpy as np
 
-from forceloco.deploy.layout import LAYOUT_FILE, MODEL_FILE, check_layout
+from forceloco.deploy.layout import LAYOUT_FILE, MODEL_FILE, LayoutError, check_layout
 from forceloco.env import layout
 from forceloco.env.observations import History, policy_obs
 from forceloco.env.spatial import projected_gravity_quat
 from forceloco.robot import go1
+
+#: largest change of a joint target per 50 Hz tick, rad (25 rad/s: beyond any gait's joint speed)
+MAX_TARGET_STEP = 0.5
 
 
 class InputError(ValueError):
@@ -71,7 +75,10 @@ def reading_gravity(reading: Reading) -> np.ndarray:
         if not 0.9 < norm < 1.1:
             raise InputError(f"quaternion must be a unit quaternion (w, x, y, z), its norm is {norm:.3f}")
         return projected_gravity_quat(q[None] / norm)[0]
-    return g / np.linalg.norm(g)
+    norm = np.linalg.norm(g)
+    if not 0.5 < norm < 1.5:
+        raise InputError(f"gravity must be a unit vector (base frame), its norm is {norm:.3f}")
+    return g / norm
 
 
 #: an inference backend: (obs (B, 45), history (B, 450)) float32 → [action, velocity, force]
@@ -101,6 +108,7 @@ class Runtime:
         check_layout(spec, where or LAYOUT_FILE)
         self.spec = spec
         self.estimates = bool(spec["estimates"])
+        self.command_limits = np.asarray(spec["command_limits"], dtype=float)
         self.backend = model if callable(model) else onnx_backend(model, threads)
         self.reset()
 
@@ -115,12 +123,19 @@ class Runtime:
                     f"forceloco export --checkpoint PATH --out {folder}"
                 )
         spec = json.loads((folder / LAYOUT_FILE).read_text())
-        return cls(folder / MODEL_FILE, spec, threads, where=str(folder / LAYOUT_FILE))
+        model = (folder / MODEL_FILE).read_bytes()
+        if hashlib.sha256(model).hexdigest() != spec.get("model_sha256"):
+            raise LayoutError(
+                f"{folder / MODEL_FILE} does not match the SHA-256 in {folder / LAYOUT_FILE} (corrupted "
+                "or replaced); export it again: forceloco export CHECKPOINT --out " + str(folder)
+            )
+        return cls(model, spec, threads, where=str(folder / LAYOUT_FILE))
 
     def reset(self) -> None:
         """Forget the history and previous action (the next tick refills the history)."""
         self.history = History(1)
         self.last_action = np.zeros(go1.NUM_JOINTS)
+        self.last_q_des = go1.Q_NOMINAL.copy()  # a run starts from the nominal pose
         self._started = False
 
     def observe(self, reading: Reading, command: np.ndarray) -> np.ndarray:
@@ -164,7 +179,12 @@ class Runtime:
         return {"action": action, "velocity": velocity, "force": force}
 
     def step(self, reading: Reading, command: np.ndarray) -> Output:
-        """One 50 Hz tick: update the history newest first, infer, return targets and estimates."""
+        """One 50 Hz tick: update the history newest first, infer, return targets and estimates.
+
+        The command is clipped to the model's trained ranges (layout `command_limits`); the
+        joint targets to the Go1's joint ranges and to MAX_TARGET_STEP from the last tick's."""
+        command = _vector("command", command, 3)
+        command = np.clip(command, -self.command_limits, self.command_limits)
         obs = self.observe(reading, command)[None]  # validated: finite, (1, 45)
         history = self.history.push(obs, None if self._started else np.ones(1, dtype=bool))
         self._started = True
@@ -173,8 +193,11 @@ class Runtime:
         if not np.isfinite(action).all():
             raise InputError("the model returned a non-finite action; refusing to command the joints")
         self.last_action = action
+        q_des = np.clip(go1.Q_NOMINAL + go1.ACTION_SCALE * action, go1.JOINT_LOWER, go1.JOINT_UPPER)
+        q_des = np.clip(q_des, self.last_q_des - MAX_TARGET_STEP, self.last_q_des + MAX_TARGET_STEP)
+        self.last_q_des = q_des
         return Output(
-            q_des=go1.Q_NOMINAL + go1.ACTION_SCALE * action,
+            q_des=q_des,
             action=action,
             velocity=out["velocity"][0].astype(np.float64),
             force=out["force"][0].astype(np.float64),

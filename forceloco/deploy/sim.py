@@ -17,12 +17,12 @@ from forceloco.env.config import EnvConfig
 from forceloco.env.spatial import projected_gravity, quat_to_rotmat, to_base, yaw
 from forceloco.env.terminations import overturned
 from forceloco.eval.payload import add_payload
-from forceloco.interaction.leash import leash_command, trained_limits
+from forceloco.interaction.guidance import Guidance, GuidanceConfig
 from forceloco.interaction.tether import HandlePath, Tether
 from forceloco.robot import go1
 from forceloco.robot.model import Contacts, build_spec, model_index, with_home_pose
 
-#: reset height and tilt limit as in the env (SPEC §1)
+#: reset height and tilt limit as in the env (docs/design.md#falls)
 ENV_DEFAULTS = EnvConfig()
 MIN_HEIGHT = 0.1  # m: a base below this has fallen (the env detects falls by trunk contact)
 
@@ -30,11 +30,18 @@ MIN_HEIGHT = 0.1  # m: a base below this has fallen (the env detects falls by tr
 class SimGo1:
     """A single simulated Go1: `reading()` gives raw sensors, `tick(q_des)` advances 0.02 s."""
 
-    def __init__(self, contacts: Contacts = "menagerie", timestep: float = 0.002, payload_kg: float = 0.0):
+    def __init__(
+        self,
+        contacts: Contacts = "menagerie",
+        timestep: float = 0.002,
+        payload_kg: float = 0.0,
+        visual: bool = False,
+    ):
+        """`visual`: keep the meshes (for the interactive viewer; they do not collide)."""
         substeps = go1.CONTROL_DT / timestep
         if abs(substeps - round(substeps)) > 1e-9:
             raise ValueError(f"the physics step {timestep} s must divide the 0.02 s control step")
-        spec = build_spec(contacts=contacts, timestep=timestep)
+        spec = build_spec(visual=visual, contacts=contacts, timestep=timestep)
         if payload_kg > 0:
             add_payload(spec, payload_kg)
         self.model = with_home_pose(spec.compile())
@@ -92,10 +99,12 @@ class SimGo1:
 
 @dataclass
 class Leash:
-    """Commands from the leash map applied to the robot's own force estimate; a tether pulls it."""
+    """Commands from the leash map, through the guidance layer, applied to the robot's own
+    force estimate; a tether pulls it. `guidance=PAPER` is eq. (9) alone (clipped)."""
 
     path: HandlePath
     tether: Tether = field(default_factory=Tether)
+    guidance: GuidanceConfig = field(default_factory=GuidanceConfig)
     origin: np.ndarray = field(default_factory=lambda: np.zeros(2))
     t: float = 0.0
 
@@ -131,6 +140,8 @@ def simulate(
     estimate = np.zeros(3)
     fell = False
     weight = np.array([0.0, 0.0, -9.81 * sim.payload_kg])
+    limits = tuple(runtime.spec["command_limits"])  # the model's own trained ranges
+    guidance = Guidance(leash.guidance, limits, go1.CONTROL_DT) if leash is not None else None
     for k in range(steps):
         t = k * go1.CONTROL_DT
         pull_world = np.zeros(3)
@@ -138,7 +149,7 @@ def simulate(
             leash.t = t
             pull_world, _ = leash.external(sim)
             # M acts on the estimate of the previous tick: commands come only from the robot itself
-            cmd = leash_command(estimate[:2], limits=trained_limits())
+            cmd = guidance(estimate[:2])
         out = runtime.step(sim.reading(), cmd)
         estimate = out.force
         rot = sim.rot

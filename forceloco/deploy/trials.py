@@ -11,12 +11,15 @@ import numpy as np
 from forceloco.deploy.runtime import Runtime
 from forceloco.deploy.sim import Leash, SimGo1, simulate
 from forceloco.eval import metrics
+from forceloco.interaction.guidance import GuidanceConfig
 from forceloco.interaction.heading import THRESHOLD, heading_reference
 from forceloco.interaction.tether import HandlePath, PathName, distance_to_path
 from forceloco.robot import go1
 from forceloco.robot.model import Contacts
 
 SETTLE_S = 2.0  # s: metrics skip the start (the robot drops onto its feet)
+YAW_ACTIVE = 0.1  # rad/s: yaw-rate commands below this do not count as a sign (chatter metric)
+STOP_SETTLE_S = 1.5  # s after the handle stops by which the robot must be at rest
 #: the two physics settings a sim-to-sim check compares: (contacts, physics dt s)
 PHYSICS: dict[str, tuple[Contacts, float]] = {
     "training": ("training", go1.PHYSICS_DT),
@@ -55,8 +58,44 @@ def summarize(result: dict[str, np.ndarray]) -> dict[str, float | bool]:
             path_distance_mean_m=float(dist.mean()),
             path_distance_max_m=float(dist.max()),
             final_handle_distance_m=float(np.linalg.norm(result["pos"][-1, :2] - result["handle"][-1, :2])),
+            yaw_sign_changes_per_s=yaw_sign_changes(result["command"][after, 2]) / (seconds - SETTLE_S),
         )
+        speeds = [stop_speed(result, start, length) for start, length in result.get("stops", ())]
+        if speeds:
+            summary["stop_speed_max_mps"] = float(max(speeds))
     return summary
+
+
+def leash_line(name: str, summary: dict) -> str:
+    """One line of a leash trial's figures, for the terminal."""
+    parts = [
+        "FELL" if summary["fell"] else "no fall",
+        f"heading RMSE {summary['heading_rmse_deg']:.1f}°",
+        f"yaw-command sign changes {summary['yaw_sign_changes_per_s']:.2f}/s",
+        f"distance to the handle path mean {summary['path_distance_mean_m']:.2f} m "
+        f"(max {summary['path_distance_max_m']:.2f} m)",
+        f"force RMSE {summary['force_rmse_n']:.2f} N",
+    ]
+    if "stop_speed_max_mps" in summary:
+        parts.append(
+            f"speed from {STOP_SETTLE_S:g} s after each stop ≤ {summary['stop_speed_max_mps']:.2f} m/s"
+        )
+    return f"{name}: " + ", ".join(parts)
+
+
+def yaw_sign_changes(yaw_rate_cmd: np.ndarray, active: float = YAW_ACTIVE) -> int:
+    """How often the yaw-rate command (T,) changes sign, counting only ticks with |ω_z| > active."""
+    signs = np.sign(yaw_rate_cmd[np.abs(yaw_rate_cmd) > active])
+    return int(np.count_nonzero(signs[1:] != signs[:-1]))
+
+
+def stop_speed(result: dict[str, np.ndarray], start: float, length: float) -> float:
+    """Largest planar speed (m/s) from STOP_SETTLE_S after a handle stop until it walks on
+    (NaN if the run ended before)."""
+    window = (result["t"] >= start + STOP_SETTLE_S) & (result["t"] < start + length)
+    if not window.any():
+        return float("nan")
+    return float(np.hypot(*result["velocity"][window, :2].T).max())
 
 
 def leash_trial(
@@ -67,14 +106,16 @@ def leash_trial(
     timestep: float = go1.PHYSICS_DT,
     payload_kg: float = 0.0,
     frames: list[np.ndarray] | None = None,
+    guidance: GuidanceConfig | None = None,
 ) -> dict[str, np.ndarray]:
-    """Leash guidance along a scripted handle path; adds handle_path, headings (unwrapped)."""
+    """Leash guidance along a scripted handle path (`guidance`: the layer's settings, default
+    on; `PAPER` for eq. (9) alone); adds handle_path, stops, headings (unwrapped)."""
     if not runtime.estimates:
         raise ValueError(
             f"leash guidance needs a force estimate; the {runtime.spec['variant']!r} model has none"
         )
     sim = SimGo1(contacts, timestep, payload_kg)
-    leash = Leash(HandlePath(path))
+    leash = Leash(HandlePath(path), guidance=guidance or GuidanceConfig())
     on_tick = None
     if frames is not None:
         from forceloco.render.scene import Go1Renderer
@@ -95,6 +136,7 @@ def leash_trial(
         if frames is not None:
             renderer.close()
     result["handle_path"] = leash.path.polyline(seconds, leash.origin)
+    result["stops"] = np.array(leash.path.stop_times(), dtype=float).reshape(-1, 2)
     result["yaw_unwrapped"] = np.unwrap(result["yaw"])
     result["heading_ref_est"] = heading_reference(result["yaw_unwrapped"], result["force_est"][:, :2])
     result["heading_ref_true"] = heading_reference(result["yaw_unwrapped"], result["force_true"][:, :2])
@@ -138,13 +180,14 @@ def sim_to_sim(
     command: np.ndarray | None = None,
     leash: PathName | None = None,
     payload_kg: float = 0.0,
+    guidance: GuidanceConfig | None = None,
 ) -> dict[str, dict]:
     """The same runtime and scenario in the training physics and in Menagerie's contact
     settings at dt 0.002 s (PD at 500 Hz); the summaries of both and their differences."""
     out: dict[str, dict] = {}
     for name, (contacts, dt) in PHYSICS.items():
         if leash is not None:
-            result = leash_trial(runtime, leash, seconds, contacts, dt, payload_kg)
+            result = leash_trial(runtime, leash, seconds, contacts, dt, payload_kg, guidance=guidance)
         else:
             result = simulate(runtime, SimGo1(contacts, dt, payload_kg), seconds, command=command)
         out[name] = summarize(result)

@@ -1,4 +1,4 @@
-"""Velocity command sampling and the range curriculum (§III-E, SPEC §3)."""
+"""Velocity command sampling and the range curriculum (§III-F, docs/design.md#command-curriculum)."""
 
 from __future__ import annotations
 
@@ -19,6 +19,20 @@ def sample_commands(rng: RandomSource, n: int, cfg: CommandConfig, scale: float)
     small = np.linalg.norm(cmd[:, :2], axis=1) < cfg.zero_threshold
     cmd[small, :2] = 0.0
     return cmd
+
+
+def reverse_some(rng: RandomSource, current: np.ndarray, new: np.ndarray, cfg: CommandConfig) -> np.ndarray:
+    """`new` commands (n, 3), where a `cfg.reversal_share` of them instead reverse `current`:
+    −U(0.5, 1)·current (inside the same ranges); small planar parts become zero as in
+    `sample_commands`. No draw at share 0."""
+    if cfg.reversal_share <= 0.0:
+        return new
+    n = len(new)
+    flip = rng.random(n) < cfg.reversal_share
+    scale = rng.uniform(0.5, 1.0, size=n)
+    out = np.where(flip[:, None], -scale[:, None] * current, new)
+    out[np.linalg.norm(out[:, :2], axis=1) < cfg.zero_threshold, :2] = 0.0
+    return out
 
 
 class CommandCurriculum:

@@ -8,11 +8,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from forceloco.env.commands import CommandCurriculum, sample_commands
+from forceloco.env.commands import CommandCurriculum, reverse_some, sample_commands
 from forceloco.env.config import EnvConfig
 from forceloco.env.disturbances import Schedule, sample_force, sample_friction, sample_push
 from forceloco.env.observations import History, add_noise, noise_half_widths, policy_obs
 from forceloco.env.random import EnvRandom
+from forceloco.env.randomization import menagerie_envs, randomize
 from forceloco.env.rewards import RewardFunction, tracking_lin_vel
 from forceloco.env.snapshot import Snapshot
 from forceloco.env.spatial import (
@@ -31,6 +32,13 @@ from forceloco.sim.backend import PhysicsBackend
 from forceloco.sim.mujoco_batch import MujocoBatchBackend
 
 Obs = dict[str, np.ndarray]
+
+
+def _finite(name: str, value) -> np.ndarray:
+    value = np.asarray(value, dtype=float)
+    if not np.isfinite(value).all():
+        raise ValueError(f"{name} must be finite, got {value}")
+    return value
 
 
 class Go1Env:
@@ -80,6 +88,7 @@ class Go1Env:
         self._force_timer = Schedule(n, force_period, rng, stagger)
         push_period = dist.push_interval_s / self.dt if dist.pushes else np.inf
         self._push_timer = Schedule(n, push_period, rng, stagger)
+        self.backend.use_menagerie_feet(menagerie_envs(rng, n, self.cfg.randomization))
 
         self.actions = np.zeros((n, go1.NUM_JOINTS))
         self.last_actions = np.zeros((n, go1.NUM_JOINTS))
@@ -161,7 +170,7 @@ class Go1Env:
     def set_force(self, force_base: np.ndarray, ids: np.ndarray | None = None) -> None:
         """Pin the external force (base frame, N), (3,) or (len(ids), 3); stops resampling."""
         ids = self._ids(ids)
-        self.force_base[ids] = force_base
+        self.force_base[ids] = _finite("force_base", force_base)
         self.force_pinned[ids] = True
 
     def release_force(self, ids: np.ndarray | None = None) -> None:
@@ -171,7 +180,7 @@ class Go1Env:
     def set_command(self, command: np.ndarray, ids: np.ndarray | None = None) -> None:
         """Pin the velocity command (v_x, v_y m/s, ω_z rad/s), (3,) or (len(ids), 3)."""
         ids = self._ids(ids)
-        self.command[ids] = command
+        self.command[ids] = _finite("command", command)
         self.command_pinned[ids] = True
 
     def release_command(self, ids: np.ndarray | None = None) -> None:
@@ -189,7 +198,10 @@ class Go1Env:
     def set_push_interval(self, seconds: float | np.ndarray, ids: np.ndarray | None = None) -> None:
         """Push period per env, s (np.inf disables pushes); restarts the countdown."""
         ids = self._ids(ids)
-        self._push_timer.set_period(ids, np.asarray(seconds, dtype=float) / self.dt)
+        seconds = np.asarray(seconds, dtype=float)
+        if np.isnan(seconds).any() or (seconds <= 0.0).any():
+            raise ValueError(f"push interval must be > 0 s (np.inf disables pushes), got {seconds}")
+        self._push_timer.set_period(ids, seconds / self.dt)
 
     def applied_force(self) -> np.ndarray:
         """The external force now applied, (N, 3), N, base frame (the label ξ_t)."""
@@ -279,8 +291,10 @@ class Go1Env:
         cmd_ids = self._command_timer.due()
         cmd_ids = cmd_ids[alive[cmd_ids] & ~self.command_pinned[cmd_ids]]
         if cmd_ids.size:
-            self.command[cmd_ids] = sample_commands(
-                self.random.for_ids(cmd_ids), cmd_ids.size, self.cfg.commands, self.curriculum.scale
+            rng = self.random.for_ids(cmd_ids)
+            new = sample_commands(rng, cmd_ids.size, self.cfg.commands, self.curriculum.scale)
+            self.command[cmd_ids] = reverse_some(
+                rng, self.command[cmd_ids], new, self.cfg.commands.reversal_share
             )
         force_ids = self._force_timer.due()
         force_ids = force_ids[alive[force_ids] & ~self.force_pinned[force_ids]]
@@ -323,6 +337,7 @@ class Go1Env:
         if free.size:
             mu = sample_friction(self.random.for_ids(free), free.size, cfg.disturbances.friction_range)
             self.backend.set_friction(free, mu)
+        randomize(self.backend, ids, self.random.for_ids(ids), cfg.randomization)
         free = ids[~self.force_pinned[ids]]
         self.force_base[free] = (
             sample_force(self.random.for_ids(free), free.size, cfg.disturbances.force_max)

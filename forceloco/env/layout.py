@@ -1,5 +1,5 @@
 """Observation layouts (names, slices, units, frames): the one definition that the env, the
-networks, the exporter and the runtime all use (SPEC §2)."""
+networks, the exporter and the runtime all use (eq. (2), §III-B)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Observation terms o_t, s_t, targets and the newest-first history h_t (SPEC §2)."""
+"""Observation terms o_t, s_t, targets and the newest-first history h_t (§III-B, §III-C)."""
 
 from __future__ import annotations
 

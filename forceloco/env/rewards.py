@@ -1,4 +1,4 @@
-"""Table II reward terms, one function each, and the total r = max(0, Δt·Σ w_j r_j) (SPEC §4).
+"""Table II reward terms, one function each, and the total r = max(0, Δt·Σ w_j r_j) (§III-F).
 
 Every term maps a Snapshot (and the term constants) to (N,) unweighted values r_j; its weight
 w_j lives in `RewardWeights` under the same name, so adding a term is one function plus one

@@ -1,4 +1,4 @@
-"""Episode ends (SPEC §1): falls and overturns terminate; time-outs are flagged separately."""
+"""Episode ends (docs/design.md#falls): falls and overturns terminate; time-outs are flagged separately."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 
 
 def fallen(base_contact_force: np.ndarray, threshold: float) -> np.ndarray:
-    """(N,) bool: any trunk or hip contact force (N, K, 3) above `threshold` N."""
+    """(N,) bool: any termination-body (trunk) contact force (N, K, 3) above `threshold` N."""
     return (np.linalg.norm(base_contact_force, axis=2) > threshold).any(axis=1)
 
 

@@ -1,4 +1,4 @@
-"""Per-time-step error metrics, the IQR outlier filter and pooled scores (§IV-C, SPEC §6).
+"""Per-time-step error metrics, the IQR outlier filter and pooled scores (§IV-C, eqs. (11)–(13)).
 
 Arrays are (T, N, ·): T time steps, N robots of one condition.
 """

@@ -7,7 +7,7 @@ import numpy as np
 
 from forceloco.robot.model import build_spec, with_home_pose
 
-PAYLOAD_MASS = 8.5  # kg, ≈ 70 % of the robot (§IV-C)
+PAYLOAD_MASS = 8.5  # kg, ≈ 70 % of the robot (§IV-E)
 PAYLOAD_SIZE = (0.10, 0.06, 0.025)  # m, box half-sizes
 PAYLOAD_OFFSET = (0.0, 0.0, -0.085)  # m, below the trunk origin (trunk box half-height 0.057)
 

@@ -1,4 +1,4 @@
-"""The paper's evaluation protocols (SPEC §6) on the batched env: each sweep is one rollout.
+"""The paper's evaluation protocols (§IV-B–§IV-E) on the batched env: each sweep is one rollout.
 
 Every protocol takes the controllers by method name and the settings, and returns a JSON-able
 dict: ``rows`` (one per method × condition × metric, for metrics.csv), ``summary`` (the paper's

@@ -1,4 +1,4 @@
-"""Force-driven interaction (§III-E, §IV-D): the leash command map, Lemma 1's bounds, the
+"""Force-driven interaction (§III-E, §IV-F): the leash command map, Lemma 1's bounds, the
 heading reference, and a simulated elastic tether."""
 
 from forceloco.interaction.heading import bidirectional_smooth, heading_reference

@@ -1,4 +1,4 @@
-"""Offline heading reference of the leash trials (§IV-D, Fig. 10)."""
+"""Offline heading reference of the leash trials (§IV-F, Fig. 10)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The leash command map M (eq. 7) and its local force-to-command sensitivity (Lemma 1)."""
+"""The leash command map M (eq. 9) and its local force-to-command sensitivity (Lemma 1)."""
 
 from __future__ import annotations
 
@@ -9,13 +9,12 @@ import numpy as np
 from forceloco.env.config import CommandConfig
 
 DEAD_ZONE = 10.0  # N, F_d
-#: (K1, K2) m s⁻¹ N⁻¹ and K3 s⁻¹, the deployed gains (§IV-D)
+#: (K1, K2) m s⁻¹ N⁻¹ and K3 s⁻¹, the deployed gains (§IV-F)
 GAINS = (0.05, 0.05, 5.0)
 
 
-def trained_limits(cfg: CommandConfig | None = None) -> tuple[float, float, float]:
-    """Half-ranges (v_x m/s, v_y m/s, ω_z rad/s) of the commands the policy was trained on."""
-    cfg = cfg if cfg is not None else CommandConfig()
+def trained_limits(cfg: CommandConfig) -> tuple[float, float, float]:
+    """Half-ranges (v_x m/s, v_y m/s, ω_z rad/s) of the commands a run's config trained on."""
     return (cfg.lin_vel_x, cfg.lin_vel_y, cfg.ang_vel_z)
 
 
@@ -29,7 +28,8 @@ def leash_command(
     """Commands (..., 3) = (v_x m/s, v_y m/s, ω_z rad/s) from horizontal base-frame forces (..., 2), N.
 
     Zero where ‖f̂‖ ≤ dead_zone; else (K1 f̂_x, K2 f̂_y, K3 atan2(f̂_y, f̂_x)), the angle in (−π, π].
-    `limits` clips each component to ±limit (e.g. `trained_limits()`); None leaves them unclipped.
+    `limits` clips each component to ±limit (e.g. a run's `trained_limits(cfg.env.commands)`);
+    None leaves them unclipped.
     """
     f = np.asarray(force_xy, dtype=float)
     if f.shape[-1:] != (2,):

@@ -1,5 +1,6 @@
 """A simulated elastic leash: a tension-only spring from a handle to the trunk's back, and
-the scripted handle paths of the leash trials (§IV-D: straight, a 180° turn, small circles)."""
+the scripted handle paths of the leash trials (§IV-F, Fig. 10: straight, a 180° turn, small
+circles; ours: a figure eight, stop-and-go, and a handle that walks round behind the robot)."""
 
 from __future__ import annotations
 
@@ -8,8 +9,8 @@ from typing import Literal
 
 import numpy as np
 
-PathName = Literal["straight", "turn180", "circle"]
-PATHS: tuple[str, ...] = ("straight", "turn180", "circle")
+PathName = Literal["straight", "turn180", "circle", "figure8", "stopgo", "behind"]
+PATHS: tuple[str, ...] = ("straight", "turn180", "circle", "figure8", "stopgo", "behind")
 
 
 @dataclass(frozen=True)
@@ -43,7 +44,9 @@ class HandlePath:
     height: float = 0.35
     lead: float = 0.75
     straight_m: float = 3.0  # turn180: the legs before and after the turn
-    radius: float = 0.8  # turn180 and circle: turning radius, m
+    radius: float = 0.8  # turn180, circle, figure8 and behind: turning radius, m
+    #: stopgo: (start s, duration s) of each stop of the handle
+    stops: tuple[tuple[float, float], ...] = ((6.0, 3.0), (13.0, 3.0))
 
     def __post_init__(self) -> None:
         if self.name not in PATHS:
@@ -53,10 +56,21 @@ class HandlePath:
         """Points (..., 2), m, at arc lengths s (...,) m, relative to the path's start."""
         s = np.asarray(s, dtype=float)
         r, a = self.radius, self.straight_m
-        if self.name == "straight":
+        if self.name in ("straight", "stopgo"):
             return np.stack([s, np.zeros_like(s)], axis=-1)
         if self.name == "circle":
             return np.stack([r * np.sin(s / r), r - r * np.cos(s / r)], axis=-1)
+        if self.name == "figure8":  # a left circle, then a right one, tangent at the start
+            u = np.mod(s, 4 * np.pi * r)
+            left = u < 2 * np.pi * r
+            v = np.where(left, u, u - 2 * np.pi * r) / r
+            side = np.where(left, 1.0, -1.0)
+            return np.stack([r * np.sin(v), side * (r - r * np.cos(v))], axis=-1)
+        if self.name == "behind":  # half round the robot (centre r behind the start), then away
+            theta = np.clip(s, 0.0, np.pi * r) / r
+            arc = np.stack([r * np.cos(theta) - r, r * np.sin(theta)], axis=-1)
+            away = np.stack([-2 * r - (s - np.pi * r), np.zeros_like(s)], axis=-1)
+            return np.where((s > np.pi * r)[..., None], away, arc)
         # turn180: straight along +x, a left half circle, straight back along −x
         theta = np.clip(s - a, 0.0, np.pi * r) / r
         arc = np.stack([a + r * np.sin(theta), r - r * np.cos(theta)], axis=-1)
@@ -66,7 +80,15 @@ class HandlePath:
         return np.where((s > a + np.pi * r)[..., None], after, out)
 
     def arc_length(self, t: float) -> float:
-        return self.speed * max(0.0, t - self.start_s)
+        """Distance walked by time t (s), m: at `speed` after `start_s`, minus stopgo's stops."""
+        moving = max(0.0, t - self.start_s)
+        if self.name == "stopgo":
+            moving -= sum(min(max(0.0, t - start), length) for start, length in self.stops)
+        return self.speed * moving
+
+    def stop_times(self) -> tuple[tuple[float, float], ...]:
+        """(start, duration) s of the handle's stops (stopgo only)."""
+        return self.stops if self.name == "stopgo" else ()
 
     def handle(self, t: float, origin: np.ndarray) -> np.ndarray:
         """Handle position (3,), m, world frame, at time t (s) for a robot that started at origin (2,)."""

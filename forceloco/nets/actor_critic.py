@@ -77,7 +77,7 @@ class ActorCritic(nn.Module):
         return torch.distributions.Normal(mean.float(), self.std.expand_as(mean))
 
     def estimates(self, context: torch.Tensor) -> torch.Tensor | None:
-        """Physical [v̂ (m/s); ξ̂ (N)] (B, 6) from the context (eq. 6), for variants that estimate."""
+        """Physical [v̂ (m/s); ξ̂ (N)] (B, 6) from the context (eq. 8), for variants that estimate."""
         if not self.context.estimates_targets:
             return None
         return self.normalizers["targets"].inverse(context[:, : layout.TARGETS.size].float())

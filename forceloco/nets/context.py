@@ -46,7 +46,7 @@ class Context(nn.Module):
 
 
 class EstimatorContext(Context):
-    """Ours: E_ψ(h̄) = (v̂̄ 3, ξ̂̄ 3, z 10), supervised on noisy normalized labels (eq. 4–5)."""
+    """Ours: E_ψ(h̄) = (v̂̄ 3, ξ̂̄ 3, z 10), supervised on noisy normalized labels (eqs. 6–7)."""
 
     size = TARGETS + LATENT
     uses_history = True

@@ -1,4 +1,4 @@
-"""The MLP every network is built from: [512, 256, 128] ELU hidden layers (SPEC §5)."""
+"""The MLP every network is built from: [512, 256, 128] ELU hidden layers (§III-C)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Empirical (running mean/std) normalizer, frozen after a sample budget (SPEC §5)."""
+"""Empirical (running mean/std) normalizer, frozen after a sample budget (§III-D)."""
 
 from __future__ import annotations
 
@@ -33,8 +33,7 @@ class EmpiricalNormalizer(nn.Module):
         if self.frozen or x.shape[0] == 0:
             return
         n = x.shape[0]
-        batch_mean = x.mean(dim=0)
-        batch_var = x.var(dim=0, unbiased=False)
+        batch_var, batch_mean = torch.var_mean(x, dim=0, correction=0)  # one pass
         total = float(self.count) + n
         w = n / total
         delta = batch_mean - self.mean
@@ -46,5 +45,5 @@ class EmpiricalNormalizer(nn.Module):
         return (x - self.mean) / (self.std + EPS)
 
     def inverse(self, y: torch.Tensor) -> torch.Tensor:
-        """Physical values from normalized ones (eq. 6)."""
+        """Physical values from normalized ones (eq. 8)."""
         return y * (self.std + EPS) + self.mean

@@ -20,13 +20,15 @@ COLLISION_BODIES: tuple[str, ...] = (
     *tuple(f"{leg}_{part}" for leg in LEGS for part in ("thigh", "calf")),
     BASE_BODY,
 )
-#: bodies whose floor contact ends an episode (a fall: trunk or hip housings on the floor)
-TERMINATION_BODIES: tuple[str, ...] = (BASE_BODY, *(f"{leg}_hip" for leg in LEGS))
+#: bodies whose floor contact ends an episode: the trunk (base) alone, as legged_gym's
+#: `terminate_after_contacts_on = ["base"]`; hips, thighs and calves on the floor are only
+#: penalised (docs/design.md, "Falls")
+TERMINATION_BODIES: tuple[str, ...] = (BASE_BODY,)
 
 #: q_nominal per leg (hip, thigh, calf), rad (§III-C)
 NOMINAL_LEG = (0.0, 1.0, -2.0)
 Q_NOMINAL = np.tile(np.array(NOMINAL_LEG), len(LEGS))
-NOMINAL_HEIGHT = 0.26  # m (§III-E)
+NOMINAL_HEIGHT = 0.26  # m (§III-F)
 ACTION_SCALE = 0.2  # q_des = q_nominal + 0.2 a (§III-C)
 
 KP = 30.0  # N·m/rad (§IV-B deployment gains)

@@ -21,6 +21,7 @@ class PhysicsBackend(Protocol):
     num_envs: int
     model: mujoco.MjModel  # the compiled model (shared by all simulations)
     index: ModelIndex  # ids of the named parts, canonical order
+    physics_s: float  # wall time spent stepping the physics so far, s
 
     def reset(self, ids: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> None:
         """Set the full state of simulations `ids` (sorted, unique) and recompute kinematics."""
@@ -34,6 +35,15 @@ class PhysicsBackend(Protocol):
 
     def set_friction(self, ids: np.ndarray, mu: np.ndarray) -> None:
         """Sliding friction coefficient (len(ids),) on the feet and the floor of each sim."""
+
+    def set_pd_gains(self, ids: np.ndarray, kp: np.ndarray, kd: np.ndarray) -> None:
+        """Joint PD gains (len(ids), 12): kp N·m/rad, kd N·m·s/rad."""
+
+    def set_contact_timeconst(self, ids: np.ndarray, timeconst: np.ndarray) -> None:
+        """Contact stiffness of feet and floor (solref time constant, s) per sim (len(ids),)."""
+
+    def use_menagerie_feet(self, ids: np.ndarray) -> None:
+        """Menagerie's foot contacts (condim 6, torsional/rolling friction, elliptic cone) in sims `ids`."""
 
     def add_base_velocity(self, ids: np.ndarray, dv_world: np.ndarray) -> None:
         """Add a world-frame linear velocity change (len(ids), 3) m/s to the base."""

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import mujoco
 import numpy as np
 from mujoco.batch import Batch, SimulationError
@@ -9,6 +11,9 @@ from mujoco.batch import Batch, SimulationError
 from forceloco.robot import go1
 from forceloco.robot.model import ModelIndex, model_index, physics_model
 
+#: Menagerie's foot contact: condim 6 with torsional and rolling friction coefficients
+MENAGERIE_FOOT_CONDIM = 6
+MENAGERIE_FOOT_FRICTION = (0.02, 0.01)
 #: a state beyond these bounds counts as diverged (m, m/s or rad/s)
 MAX_ABS_QPOS = 1e3
 MAX_ABS_QVEL = 1e3
@@ -32,6 +37,8 @@ class MujocoBatchBackend:
         self._actuator_force = b.bind("actuator_force")
         self._friction = b.expand("geom_friction")
         self._friction_geoms = np.append(self.index.foot_geoms, self.index.floor_geom)
+        self._per_sim: dict[str, np.ndarray] = {}
+        self.physics_s = 0.0  # wall time spent inside Batch.step, s (for the training benchmark)
         self._warnings = np.zeros(num_envs, dtype=np.int64)
         self._all = np.arange(num_envs)
         b.reset(keyframe=0)
@@ -59,10 +66,13 @@ class MujocoBatchBackend:
         self._ctrl[:] = q_target
         self._xfrc[:, self.index.base_body, :3] = base_force_world
         failed = np.zeros(self.num_envs, dtype=bool)
+        start = time.perf_counter()
         try:
             self.batch.step(nstep=go1.SUBSTEPS, stage=mujoco.mjtStage.mjSTAGE_VEL)
         except SimulationError as err:
             failed[err.ids] = True
+        finally:
+            self.physics_s += time.perf_counter() - start
         warnings = self.batch.warning[:, :, 0].sum(axis=1)
         failed |= warnings != self._warnings
         self._warnings = warnings
@@ -71,8 +81,35 @@ class MujocoBatchBackend:
         return failed
 
     def set_friction(self, ids: np.ndarray, mu: np.ndarray) -> None:
-        # MuJoCo takes the larger friction of two geoms: set it on both feet and floor (SPEC §3)
+        # MuJoCo takes the larger friction of two geoms: set it on both feet and floor (Table III)
         self._friction[np.ix_(ids, self._friction_geoms, [0])] = np.asarray(mu)[:, None, None]
+
+    def set_pd_gains(self, ids: np.ndarray, kp: np.ndarray, kd: np.ndarray) -> None:
+        """Position-actuator gains (len(ids), 12): kp N·m/rad, kd N·m·s/rad."""
+        gain, bias = self._expanded("actuator_gainprm"), self._expanded("actuator_biasprm")
+        gain[ids, :, 0] = kp
+        bias[ids, :, 1] = -kp
+        bias[ids, :, 2] = -kd
+
+    def set_contact_timeconst(self, ids: np.ndarray, timeconst: np.ndarray) -> None:
+        """Contact stiffness of feet and floor: solref time constant (len(ids),), s."""
+        solref = self._expanded("geom_solref")
+        solref[np.ix_(ids, self._friction_geoms, [0])] = np.asarray(timeconst)[:, None, None]
+
+    def use_menagerie_feet(self, ids: np.ndarray) -> None:
+        """Menagerie's foot contacts in sims `ids`: condim 6, torsional and rolling friction,
+        elliptic friction cone."""
+        if len(ids) == 0:
+            return
+        self._expanded("geom_condim")[np.ix_(ids, self.index.foot_geoms)] = MENAGERIE_FOOT_CONDIM
+        self._friction[np.ix_(ids, self._friction_geoms, [1, 2])] = MENAGERIE_FOOT_FRICTION
+        self._expanded("opt.cone")[ids] = mujoco.mjtCone.mjCONE_ELLIPTIC
+
+    def _expanded(self, name: str) -> np.ndarray:
+        """Per-simulation copy of a model field, made on first use (unexpanded fields are shared)."""
+        if name not in self._per_sim:
+            self._per_sim[name] = self.batch.expand(name)
+        return self._per_sim[name]
 
     def friction(self) -> np.ndarray:
         """Sliding friction of the floor per simulation, (N,)."""

@@ -1,7 +1,13 @@
-"""Checkpoints: written atomically, checked on load (variant, layout, format)."""
+"""Checkpoints: written atomically, checked on load (SHA-256, format, layout, variant).
+
+A file holds {"format", "sha256", "payload"}: the payload is the torch-serialized training
+state and the SHA-256 its digest, so a corrupted file is refused with a one-line error.
+"""
 
 from __future__ import annotations
 
+import hashlib
+import io
 import os
 import subprocess
 from pathlib import Path
@@ -12,7 +18,7 @@ import torch
 from forceloco import __version__
 from forceloco.env import layout
 
-FORMAT = 1
+FORMAT = 2
 LAYOUT = {"policy": layout.POLICY.size, "history": layout.HISTORY_SIZE, "critic": layout.CRITIC.size}
 
 
@@ -42,11 +48,19 @@ def code_version() -> str:
 
 
 def save(path: Path, payload: dict[str, Any]) -> None:
-    """Write `payload` plus format, layout and (unless given) code version; atomic."""
+    """Write `payload` plus layout and (unless given) code version, with its SHA-256; atomic."""
+    write(path, {"layout": LAYOUT, "code_version": code_version(), **payload})
+
+
+def write(path: Path, state: dict[str, Any]) -> None:
+    """Serialize `state` with its digest to `path` (temp file, then rename)."""
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    full = {"format": FORMAT, "layout": LAYOUT, "code_version": code_version(), **payload}
+    buffer = io.BytesIO()
+    torch.save(state, buffer)
+    data = buffer.getvalue()
     tmp = path.with_suffix(path.suffix + ".tmp")
-    torch.save(full, tmp)
+    torch.save({"format": FORMAT, "sha256": hashlib.sha256(data).hexdigest(), "payload": data}, tmp)
     os.replace(tmp, path)
 
 
@@ -56,11 +70,17 @@ def load(path: Path, variant: str | None = None) -> dict[str, Any]:
     if not path.is_file():
         raise CheckpointError(f"checkpoint {path} not found; train one with `forceloco train`")
     try:
-        ckpt = torch.load(path, map_location="cpu", weights_only=False)
+        outer = torch.load(path, map_location="cpu", weights_only=False)
     except Exception as err:
-        raise CheckpointError(f"{path} is not a forceloco checkpoint ({err})") from err
-    if not isinstance(ckpt, dict) or ckpt.get("format") != FORMAT:
+        raise CheckpointError(f"{path} is not a forceloco checkpoint or is damaged ({err})") from None
+    if not isinstance(outer, dict) or outer.get("format") != FORMAT:
         raise CheckpointError(f"{path} is not a forceloco checkpoint (format {FORMAT} expected)")
+    if hashlib.sha256(outer["payload"]).hexdigest() != outer["sha256"]:
+        raise CheckpointError(
+            f"{path} is corrupted (its SHA-256 does not match the one written with it); "
+            "use another checkpoint of the run"
+        )
+    ckpt = torch.load(io.BytesIO(outer["payload"]), map_location="cpu", weights_only=False)
     if ckpt.get("layout") != LAYOUT:
         raise CheckpointError(
             f"{path} was made for observation layout {ckpt.get('layout')}, this code uses {LAYOUT}"
@@ -92,13 +112,19 @@ def slim(src: Path, dst: Path) -> Path:
     """Copy a checkpoint without optimizer and RNG state (for shipping; not resumable)."""
     ckpt = load(src)
     ckpt.update(optimizer=None, rng=None, slim=True)
-    torch.save(ckpt, dst)
+    write(dst, ckpt)
     return dst
+
+
+def all_checkpoints(run_dir: Path) -> list[Path]:
+    """A run folder's model_<iter>.pt files, oldest first."""
+    found = [p for p in Path(run_dir).glob("model_*.pt") if p.stem.split("_")[1].isdigit()]
+    return sorted(found, key=lambda p: int(p.stem.split("_")[1]))
 
 
 def latest(run_dir: Path) -> Path:
     """The checkpoint with the highest iteration in a run folder."""
-    found = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+    found = all_checkpoints(run_dir)
     if not found and (run_dir / "model.pt").is_file():
         return run_dir / "model.pt"  # a shipped checkpoint folder
     if not found:

@@ -1,13 +1,14 @@
-"""Training configuration and its presets (small overrides of one set of defaults)."""
+"""Training configuration: one typed, frozen tree per run (train → env, PPO), presets as small
+overrides of its defaults. Every run folder and checkpoint stores the resolved tree."""
 
 from __future__ import annotations
 
-import dataclasses
-import json
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from forceloco.algo.ppo import PPOConfig
+from forceloco.config import ConfigError, apply_overrides, from_dict, require
+from forceloco.env.config import EnvConfig
 
 Variant = Literal["ours", "dr", "ia", "oracle"]
 Preset = Literal["smoke", "cpu", "paper"]
@@ -26,60 +27,54 @@ class TrainConfig:
     save_interval: int = 50  # iterations between checkpoints (the last one is always saved)
     freeze_normalizers_after: int = 20_000_000  # samples
     init_std: float = 1.0
-    nthread: int = 0  # physics threads (0 = all CPUs)
     torch_threads: int = 0  # 0 = all CPUs
     ppo: PPOConfig = field(default_factory=PPOConfig)
-    #: overrides of the train-mode EnvConfig, nested by dict, e.g. {"commands": {"resample_s": 5.0}}
-    env: dict[str, Any] = field(default_factory=dict)
+    #: the training env, resolved (physics threads: env.nthread)
+    env: EnvConfig = field(default_factory=EnvConfig)
     #: checkpoint this run was warm-started from (networks, normalizers, optimizer, curriculum,
     #: iteration counter; its own envs and RNG streams), or None for a run from scratch
     init_from: str | None = None
 
+    def __post_init__(self) -> None:
+        for name in ("num_envs", "steps_per_env", "iterations", "save_interval"):
+            require(getattr(self, name) >= 1, f"{name} must be ≥ 1, got {getattr(self, name)}")
+        require(
+            self.env.mode == "train", f"env.mode of a training run must be 'train', got {self.env.mode!r}"
+        )
 
-PRESETS: dict[str, dict] = {
+
+PRESETS: dict[str, dict[str, Any]] = {
     # CI-sized: seconds on two cores
     "smoke": {"num_envs": 16, "steps_per_env": 8, "iterations": 3, "save_interval": 2},
-    # Ours walks on two CPU cores in about an hour (see README for the measured run)
-    "cpu": {"num_envs": 1024, "iterations": 800, "save_interval": 25},
+    # the two-core recipe (docs/training.md, "The cpu recipe"): 1024 envs, about 3.3 h on two
+    # cores; command reversals and physics randomization for robustness
+    "cpu": {
+        "num_envs": 1024,
+        "iterations": 3600,
+        "save_interval": 25,
+        "env": {
+            "commands": {"reversal_share": 0.25},
+            "randomization": {
+                "kp_scale": (0.9, 1.1),
+                "kd_scale": (0.8, 1.2),
+                "contact_timeconst": (0.015, 0.03),
+                "menagerie_share": 0.25,
+            },
+        },
+    },
     "paper": {},
 }
 
 
-def preset_config(preset: Preset, **changes) -> TrainConfig:
-    """TrainConfig of `preset` with further field changes (None values are ignored)."""
+def preset_config(preset: Preset, **changes: Any) -> TrainConfig:
+    """TrainConfig of `preset` with further typed changes by field name (nested dicts for env
+    and ppo, e.g. ``env={"commands": {"resample_s": 5}}``; None values are ignored)."""
     if preset not in PRESETS:
-        raise ValueError(f"unknown preset {preset!r}; choose one of {', '.join(PRESETS)}")
-    base = dataclasses.replace(TrainConfig(), preset=preset, **PRESETS[preset])
-    return dataclasses.replace(base, **{k: v for k, v in changes.items() if v is not None})
+        raise ConfigError(f"unknown preset {preset!r}; choose one of {', '.join(PRESETS)}")
+    base = apply_overrides(TrainConfig(), {**PRESETS[preset], "preset": preset})
+    return apply_overrides(base, {k: v for k, v in changes.items() if v is not None})
 
 
-def parse_overrides(items: list[str]) -> dict[str, Any]:
-    """Nested overrides from KEY=VALUE strings with dotted keys; values are JSON (else strings).
-
-    ``["commands.resample_s=5", "disturbances.pushes=false"]`` →
-    ``{"commands": {"resample_s": 5}, "disturbances": {"pushes": False}}``."""
-    out: dict[str, Any] = {}
-    for item in items:
-        key, sep, raw = item.partition("=")
-        if not sep or not key:
-            raise ValueError(f"override {item!r} must look like KEY=VALUE (e.g. commands.resample_s=5)")
-        try:
-            value = json.loads(raw)
-        except json.JSONDecodeError:
-            value = raw
-        *parents, leaf = key.split(".")
-        node = out
-        for name in parents:
-            node = node.setdefault(name, {})
-        node[leaf] = value
-    return out
-
-
-def merge(base: dict[str, Any], changes: dict[str, Any]) -> dict[str, Any]:
-    """`base` updated by `changes`, nested dicts merged key by key."""
-    out = dict(base)
-    for key, value in changes.items():
-        out[key] = (
-            merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
-        )
-    return out
+def config_from_dict(data: dict[str, Any]) -> TrainConfig:
+    """The TrainConfig a run folder or checkpoint saved (`to_dict`'s nested dict)."""
+    return from_dict(TrainConfig, data)

@@ -50,11 +50,14 @@ class RunLogger:
 
 def csv_up_to(text: str, last_iteration: int) -> str:
     """A metrics.csv text with one row per iteration up to `last_iteration`; where an
-    interrupted process logged an iteration that its resume logged again, the later row wins."""
+    interrupted process logged an iteration that its resume logged again, the later row wins.
+    A row cut short by a crash (no newline, or fewer fields than the header) is dropped."""
     if not text.strip():
         return text
     header, *rows = text.splitlines(keepends=True)
-    by_iteration = {int(row.split(",", 1)[0]): row for row in rows if row.strip()}
+    width = header.count(",")
+    whole = [r for r in rows if r.endswith("\n") and r.count(",") == width and r.split(",", 1)[0].isdigit()]
+    by_iteration = {int(row.split(",", 1)[0]): row for row in whole}
     return "".join([header, *(row for it, row in sorted(by_iteration.items()) if it <= last_iteration)])
 
 

@@ -12,27 +12,20 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-import forceloco
-from forceloco.algo.ppo import PPO, PPOConfig, precision
+from forceloco.algo.ppo import PPO, precision
 from forceloco.algo.storage import RolloutStorage
-from forceloco.config import to_dict
-from forceloco.env import layout
+from forceloco.config import apply_overrides, to_dict
+from forceloco.env import Go1Env, layout
 from forceloco.nets.actor_critic import ActorCritic
 from forceloco.train import checkpoint
-from forceloco.train.config import TrainConfig, merge
+from forceloco.train.config import TrainConfig, config_from_dict
 from forceloco.train.logger import RunLogger
+from forceloco.train.run_folder import RunLock, StopRequest, TrainingStopped
 
 
 def to_inputs(obs: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
     """Torch views of the env's float32 observation arrays (no copy)."""
     return {name: torch.from_numpy(value) for name, value in obs.items()}
-
-
-def config_from_dict(data: dict) -> TrainConfig:
-    data = dict(data)
-    data["ppo"] = PPOConfig(**data["ppo"])
-    data.setdefault("env", {})  # runs from before env overrides existed
-    return TrainConfig(**data)
 
 
 class Runner:
@@ -44,9 +37,7 @@ class Runner:
         threads = cfg.torch_threads or torch.get_num_threads()
         torch.set_num_threads(threads)
         torch.manual_seed(cfg.seed)
-        self.env = forceloco.make_env(
-            cfg.num_envs, seed=cfg.seed, mode="train", nthread=cfg.nthread, **cfg.env
-        )
+        self.env = Go1Env(cfg.num_envs, seed=cfg.seed, config=cfg.env)
         self.policy = ActorCritic(cfg.variant, cfg.init_std, cfg.freeze_normalizers_after)
         self.ppo = PPO(self.policy, cfg.ppo, seed=cfg.seed)
         self.storage = RolloutStorage(
@@ -54,6 +45,7 @@ class Runner:
         )
         self.iteration = 0
         self.samples = 0  # env steps trained on, including those of a warm-start's runs
+        self.wall_s = 0.0  # seconds of training wall time (collect + update), over resumes too
         self.code_version = checkpoint.code_version()  # of the code this process runs
         self.obs = self.env.reset()
         self._returns = np.zeros(cfg.num_envs)
@@ -69,6 +61,7 @@ class Runner:
                 "variant": self.cfg.variant,
                 "iteration": self.iteration,
                 "samples": self.samples,
+                "wall_s": self.wall_s,
                 "config": to_dict(self.cfg),
                 "model": self.policy.state_dict(),
                 "optimizer": self.ppo.optimizer.state_dict(),
@@ -89,11 +82,19 @@ class Runner:
         env and RNG streams stay this run's own, so the number of envs may differ."""
         self.policy.load_state_dict(ckpt["model"])
         if ckpt.get("optimizer") is not None:
+            saved = len(ckpt["optimizer"]["param_groups"])
+            if saved != len(self.ppo.optimizer.param_groups):
+                raise checkpoint.CheckpointError(
+                    f"the checkpoint's optimizer has {saved} parameter group(s), this code uses "
+                    f"{len(self.ppo.optimizer.param_groups)} (context learning-rate scale); it cannot "
+                    "be resumed, but its networks can start a new run: --init-from on a slim copy"
+                )
             self.ppo.optimizer.load_state_dict(ckpt["optimizer"])
-            self.ppo.learning_rate = ckpt["learning_rate"]
+            self.ppo.set_learning_rate(ckpt["learning_rate"])
         self.env.curriculum.load_state_dict(ckpt["curriculum"])
         self.iteration = ckpt["iteration"]
         self.samples = checkpoint.samples(ckpt)
+        self.wall_s = float(ckpt.get("wall_s", 0.0))
 
     def restore(self, ckpt: dict) -> None:
         """Continue exactly where a checkpoint of this run stopped (also its RNG streams)."""
@@ -120,6 +121,7 @@ class Runner:
     def collect(self) -> dict[str, float]:
         """Fill the storage with T steps; return rollout statistics."""
         cfg, policy, storage = self.cfg, self.policy, self.storage
+        physics_start = self.env.backend.physics_s
         storage.clear()
         finished_returns, finished_lengths = [], []
         term_sums: dict[str, list[np.ndarray]] = {}
@@ -162,6 +164,7 @@ class Runner:
             "episode/return": mean(finished_returns),
             "episode/length_s": mean(finished_lengths, self.env.dt),
             "episode/finished": float(sum(len(c) for c in finished_returns)),
+            "perf/physics_s": self.env.backend.physics_s - physics_start,
         }
         for name in self.env.rewards.weights:
             stats[f"reward_terms/{name}"] = mean(term_sums.get(name, []))
@@ -181,12 +184,14 @@ class Runner:
         samples = self.cfg.num_envs * self.cfg.steps_per_env
         self.iteration += 1
         self.samples += samples
+        self.wall_s += t2 - t0
         stats.update({f"loss/{k}": v for k, v in losses.items() if k != "learning_rate"})
         stats["train/learning_rate"] = losses["learning_rate"]
         stats["train/action_std"] = self.policy.std.mean().item()
         stats["perf/collect_s"] = t1 - t0
         stats["perf/update_s"] = t2 - t1
         stats["perf/samples_per_s"] = samples / (t2 - t0)
+        stats["perf/wall_min"] = self.wall_s / 60.0
         logger.log(self.iteration, stats)
         return stats
 
@@ -197,28 +202,38 @@ class Runner:
         return RunLogger(self.run_dir, self.iteration)
 
     def train(self, progress: bool = True) -> Path:
-        """Run until `cfg.iterations`; checkpoint every `save_interval` and at the end."""
+        """Run until `cfg.iterations`; checkpoint every `save_interval` and at the end. The run
+        folder is locked meanwhile; SIGINT/SIGTERM checkpoint at the end of the current iteration
+        and raise TrainingStopped."""
         cfg = self.cfg
-        logger = self.open_logger()
-        bar = tqdm(
-            total=cfg.iterations, initial=self.iteration, disable=not progress, unit="it", dynamic_ncols=True
-        )
-        last = None
-        try:
-            while self.iteration < cfg.iterations:
-                stats = self.iterate(logger)
-                bar.update(1)
-                bar.set_postfix(
-                    reward=f"{stats.get('episode/return', float('nan')):.2f}",
-                    force_rmse=f"{stats.get('estimation/force_rmse_n', float('nan')):.1f}",
-                    refresh=False,
-                )
-                if self.iteration % cfg.save_interval == 0 or self.iteration == cfg.iterations:
-                    last = self.save()
-        finally:
-            bar.close()
-            logger.close()
-        return last if last is not None else self.save()
+        with RunLock(self.run_dir), StopRequest() as stop:
+            logger = self.open_logger()
+            bar = tqdm(
+                total=cfg.iterations,
+                initial=self.iteration,
+                disable=not progress,
+                unit="it",
+                dynamic_ncols=True,
+            )
+            last = None
+            try:
+                while self.iteration < cfg.iterations:
+                    stats = self.iterate(logger)
+                    bar.update(1)
+                    bar.set_postfix(
+                        reward=f"{stats.get('episode/return', float('nan')):.2f}",
+                        force_rmse=f"{stats.get('estimation/force_rmse_n', float('nan')):.1f}",
+                        refresh=False,
+                    )
+                    saved_now = self.iteration % cfg.save_interval == 0 or self.iteration == cfg.iterations
+                    if saved_now:
+                        last = self.save()
+                    if stop.signum is not None:  # SIGINT/SIGTERM: checkpoint here and stop
+                        raise TrainingStopped(stop.signum, last if saved_now else self.save())
+            finally:
+                bar.close()
+                logger.close()
+            return last if last is not None else self.save()
 
 
 def train(cfg: TrainConfig, run_dir: Path, progress: bool = True) -> Path:
@@ -246,14 +261,38 @@ def train(cfg: TrainConfig, run_dir: Path, progress: bool = True) -> Path:
 def resume(
     run_dir: Path, iterations: int | None = None, progress: bool = True, env: dict | None = None
 ) -> Path:
-    """Continue the run in `run_dir` from its last checkpoint (optionally to more iterations,
-    optionally with further env overrides, merged into the run's and saved with it)."""
-    ckpt = checkpoint.load(checkpoint.latest(run_dir))
+    """Continue the run in `run_dir` from its newest readable checkpoint (optionally to more
+    iterations, optionally with further env overrides, applied to the run's and saved with it)."""
+    ckpt = newest_valid(run_dir)
     cfg = config_from_dict(ckpt["config"])
     if iterations is not None:
+        if iterations <= ckpt["iteration"]:
+            raise ValueError(
+                f"{run_dir} is already at iteration {ckpt['iteration']}; --iterations is the new total "
+                f"and must be above it (it was {cfg.iterations})"
+            )
         cfg = dataclasses.replace(cfg, iterations=iterations)
+    elif ckpt["iteration"] >= cfg.iterations:
+        raise ValueError(
+            f"{run_dir} finished its {cfg.iterations} iterations; pass --iterations N (N > "
+            f"{ckpt['iteration']}) to train it further"
+        )
     if env:
-        cfg = dataclasses.replace(cfg, env=merge(cfg.env, env))
+        cfg = dataclasses.replace(cfg, env=apply_overrides(cfg.env, env, where="env."))
     runner = Runner(cfg, run_dir)
     runner.restore(ckpt)
     return runner.train(progress)
+
+
+def newest_valid(run_dir: Path) -> dict:
+    """The newest checkpoint of a run folder that loads; unreadable ones (a file cut short by a
+    crash) are skipped with a warning."""
+    found = checkpoint.all_checkpoints(run_dir)
+    if not found:
+        raise checkpoint.CheckpointError(f"no model_<iter>.pt in {run_dir}; is it a forceloco run folder?")
+    for path in reversed(found):
+        try:
+            return checkpoint.load(path)
+        except checkpoint.CheckpointError as err:
+            warnings.warn(f"skipping {path.name}: {err}", stacklevel=2)
+    raise checkpoint.CheckpointError(f"no readable checkpoint in {run_dir} (tried {len(found)})")

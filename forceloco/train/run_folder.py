@@ -1,0 +1,96 @@
+"""What keeps a run folder sound: one training process at a time (a lock), a clean stop on
+SIGINT/SIGTERM at the next iteration boundary, and safe run names."""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import signal
+import threading
+from pathlib import Path
+from types import FrameType
+
+LOCK_FILE = ".lock"
+
+
+class RunFolderError(ValueError):
+    """A run folder is in use, or its name would leave the log root."""
+
+
+def run_folder(log_root: Path, name: str) -> Path:
+    """`log_root / name`, refusing names that are empty, hidden or contain a path separator."""
+    if not name or name.startswith(".") or "/" in name or "\\" in name or name != name.strip():
+        raise RunFolderError(
+            f"run name {name!r} must be a plain folder name (no '/', no leading '.'), e.g. ours_cpu_s1"
+        )
+    return log_root / name
+
+
+class RunLock:
+    """Exclusive lock on a run folder for the lifetime of a training process (released by the
+    OS if the process dies); a second `train`/`--resume` on the same folder fails at once."""
+
+    def __init__(self, run_dir: Path):
+        self.path = Path(run_dir) / LOCK_FILE
+        self._fd: int | None = None
+
+    def __enter__(self) -> RunLock:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.read(fd, 64).decode(errors="replace").strip() or "?"
+            os.close(fd)
+            raise RunFolderError(
+                f"{self.path.parent} is in use by another training process (pid {holder}); "
+                "wait for it to finish, stop it, or choose another --run-name"
+            ) from None
+        os.ftruncate(fd, 0)
+        os.write(fd, str(os.getpid()).encode())
+        self._fd = fd
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._fd is not None:
+            os.close(self._fd)  # closing releases the flock
+            self._fd = None
+
+
+class TrainingStopped(Exception):
+    """Training stopped on SIGINT/SIGTERM after writing `checkpoint`."""
+
+    def __init__(self, signum: int, checkpoint: Path):
+        self.signum, self.checkpoint = signum, checkpoint
+        name = signal.Signals(signum).name
+        super().__init__(
+            f"stopped by {name} at iteration boundary; wrote {checkpoint}; "
+            f"continue with --resume {checkpoint.parent}"
+        )
+
+
+class StopRequest:
+    """While active, SIGINT and SIGTERM only set `signum`; the training loop checks it after
+    each iteration, writes a checkpoint and stops. A second signal stops at once."""
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self._previous: dict[int, object] = {}
+
+    def _handle(self, signum: int, frame: FrameType | None) -> None:
+        if self.signum is not None:  # asked twice: stop now
+            raise KeyboardInterrupt
+        self.signum = signum
+
+    def __enter__(self) -> StopRequest:
+        if threading.current_thread() is not threading.main_thread():
+            return self  # signal handlers can only be set from the main thread
+        for sig in self.SIGNALS:
+            self._previous[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)  # type: ignore[arg-type]

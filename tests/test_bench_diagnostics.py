@@ -1,0 +1,50 @@
+"""The training diagnostics: time to walk (train for wall minutes, check along the way) and
+the KL attribution of one PPO update."""
+
+import json
+
+import pytest
+
+from forceloco.bench import kl, time_to_walk
+from forceloco.train import checkpoint
+
+
+def test_time_to_walk_trains_for_its_minutes_and_checks_each_saved_checkpoint(tmp_path):
+    out = tmp_path / "ttw.json"
+    result = time_to_walk.run(
+        minutes=0.15,
+        every=0.05,
+        preset="smoke",
+        robots=2,
+        seconds=1.0,
+        force_robots=1,
+        out=tmp_path / "run",
+        json_path=out,
+        label="t",
+    )
+    rows = json.loads(out.read_text())["rows"]
+    assert rows == result["rows"] and len(rows) >= 3
+    assert [r["minutes"] for r in rows] == sorted(r["minutes"] for r in rows)
+    assert rows[-1]["minutes"] >= 0.15 and rows[-1]["iteration"] > rows[0]["iteration"]
+    assert set(rows[0]) == {"minutes", "iteration", "samples", "E_vel", "falls", "force_rmse_worst"}
+    assert out.with_suffix(".png").stat().st_size > 5_000
+    # the saved checkpoints carry their training wall time: an existing run can be scored again
+    picked = time_to_walk.from_run(tmp_path / "run", minutes=0.15, every=0.05)
+    walls = [checkpoint.load(p["checkpoint"])["wall_s"] / 60 for p in picked]
+    assert all(w <= 0.05 * (i + 1) + 1e-9 for i, w in enumerate(walls))
+    with pytest.raises(FileExistsError):
+        time_to_walk.train_for(0.01, 0.01, tmp_path / "run", "smoke", 7)
+
+
+def test_kl_attribution_steps_one_group_at_a_time(tmp_path):
+    from forceloco.train.config import preset_config
+    from forceloco.train.runner import train
+
+    ckpt = train(preset_config("smoke", iterations=2), tmp_path / "r", progress=False)
+    result = kl.run(ckpt, lrs=(1e-3,), json_path=tmp_path / "kl.json")
+    rows = {r["group"]: r for r in result["rows"]}
+    assert set(rows) == {"context", "actor", "log_std", "critic", "all", "trained"}
+    assert rows["critic"]["kl_after"] == pytest.approx(0.0, abs=1e-9)  # the critic moves no action
+    assert rows["all"]["kl_after"] > 0.0 and rows["actor"]["kl_after"] > 0.0
+    before = checkpoint.load(ckpt)
+    assert before["iteration"] == 2  # the measured runner is a copy: the run is unchanged

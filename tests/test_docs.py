@@ -1,0 +1,93 @@
+"""The repository explains itself: no citation of developer-only notes, and no dead links."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+# spelled out at run time so that this file does not match itself
+NOTES = "spec".upper()
+FORBIDDEN = (f"{NOTES} §", f"{NOTES}.md")
+#: [text](target) links, images included; the target ends at whitespace or ")"
+LINK = re.compile(r"\[[^\]]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
+HEADING = re.compile(r"^#{1,6}\s+(.+?)\s*#*\s*$")
+FENCE = re.compile(r"^\s*(```|~~~)")
+
+
+def repository_files() -> list[Path]:
+    """Tracked files plus new ones not yet committed (untracked and not ignored)."""
+    if shutil.which("git") is None or not (ROOT / ".git").exists():
+        pytest.skip("not a git checkout")
+    out = subprocess.run(
+        ["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    return sorted({ROOT / name for name in out.split("\0") if name and (ROOT / name).is_file()})
+
+
+def prose(path: Path) -> list[str]:
+    """The lines of a markdown file outside fenced code blocks."""
+    lines, fenced = [], False
+    for line in path.read_text(encoding="utf-8").splitlines():
+        if FENCE.match(line):
+            fenced = not fenced
+        elif not fenced:
+            lines.append(line)
+    return lines
+
+
+def anchor(heading: str) -> str:
+    """GitHub's anchor of a heading: lower case, punctuation dropped, spaces to hyphens."""
+    text = re.sub(r"\[([^\]]*)\]\([^)]*\)", r"\1", heading).lower()
+    return re.sub(r"[^\w\- ]", "", text).replace(" ", "-")
+
+
+def anchors(path: Path) -> set[str]:
+    seen: dict[str, int] = {}
+    out = set()
+    for line in prose(path):
+        if match := HEADING.match(line):
+            slug = anchor(match.group(1))
+            out.add(slug if slug not in seen else f"{slug}-{seen[slug]}")
+            seen[slug] = seen.get(slug, 0) + 1
+    return out
+
+
+def documents() -> list[Path]:
+    docs = [ROOT / "README.md", ROOT / "CHANGELOG.md", *sorted((ROOT / "docs").glob("*.md"))]
+    return [*docs, *sorted((ROOT / "checkpoints").glob("*/TRAINING.md"))]
+
+
+def test_no_file_cites_developer_notes():
+    hits = []
+    for path in repository_files():
+        if path.suffix not in (".py", ".md"):
+            continue
+        for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
+            if any(marker in line for marker in FORBIDDEN):
+                hits.append(f"{path.relative_to(ROOT)}:{number}: {line.strip()}")
+    assert not hits, "cite the paper or docs/design.md instead:\n" + "\n".join(hits)
+
+
+@pytest.mark.parametrize("doc", documents(), ids=lambda p: str(p.relative_to(ROOT)))
+def test_relative_links_resolve(doc: Path):
+    broken = []
+    for line in prose(doc):
+        for target in LINK.findall(line):
+            if re.match(r"^[a-z][a-z0-9+.-]*:", target, re.IGNORECASE):
+                continue  # http:, https:, mailto: ...
+            path_part, _, fragment = target.partition("#")
+            dest = (doc.parent / path_part).resolve() if path_part else doc
+            if not dest.exists():
+                broken.append(f"{target}: no such file")
+            elif fragment and dest.suffix == ".md" and fragment not in anchors(dest):
+                broken.append(f"{target}: no heading #{fragment} in {dest.relative_to(ROOT)}")
+    assert not broken, f"broken links in {doc.relative_to(ROOT)}:\n" + "\n".join(broken)

@@ -1,0 +1,106 @@
+"""The guidance layer around eq. (9), on synthetic force sequences with known answers."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from forceloco.deploy.trials import stop_speed, yaw_sign_changes
+from forceloco.interaction.guidance import PAPER, Guidance, GuidanceConfig
+from forceloco.interaction.leash import leash_command
+from forceloco.interaction.tether import HandlePath
+
+LIMITS = (1.5, 1.0, 1.0)
+DT = 0.02
+INF3 = (math.inf, math.inf, math.inf)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.floats(-80, 80), st.floats(-80, 80)), min_size=1, max_size=20))
+def test_paper_setting_is_eq7_clipped_tick_by_tick(forces):
+    guidance = Guidance(PAPER, LIMITS, DT)
+    for f in forces:
+        np.testing.assert_allclose(guidance(np.array(f)), leash_command(np.array(f), limits=LIMITS))
+
+
+def test_filter_is_first_order_with_its_time_constant():
+    cfg = GuidanceConfig(filter_tau_s=0.1, hysteresis_n=0.0, rate_limits=INF3)
+    guidance = Guidance(cfg, (10.0, 10.0, 10.0), DT)
+    for _ in range(5):  # 5 ticks = 0.1 s = τ of a step to 40 N ahead
+        cmd = guidance(np.array([40.0, 0.0]))
+    alpha = DT / (0.1 + DT)
+    expected = 40.0 * (1 - (1 - alpha) ** 5)
+    assert guidance.force[0] == pytest.approx(expected)
+    assert cmd[0] == pytest.approx(0.05 * expected)
+    # alternating ±8 N jitter on f_y around a 30 N pull is cut to well under a third
+    guidance.reset()
+    ys = [guidance(np.array([30.0, 8.0 * (-1) ** k]))[2] for k in range(200)]
+    assert np.ptp(ys[100:]) < np.ptp([leash_command(np.array([30.0, 8.0 * s]))[2] for s in (1, -1)]) / 3
+
+
+def test_hysteresis_engages_above_and_releases_below_the_band():
+    cfg = GuidanceConfig(filter_tau_s=0.0, hysteresis_n=2.0, rate_limits=INF3)
+    guidance = Guidance(cfg, LIMITS, DT)
+    assert not guidance(np.array([11.0, 0.0])).any()  # 11 N: inside the band, not engaged yet
+    assert guidance(np.array([12.5, 0.0]))[0] == pytest.approx(0.05 * 12.5)
+    assert guidance(np.array([9.0, 0.0]))[0] == pytest.approx(0.05 * 9.0)  # still engaged
+    assert not guidance(np.array([7.9, 0.0])).any()  # below F_d − h: released
+    assert not guidance(np.array([11.0, 0.0])).any()
+
+
+def test_a_pull_from_behind_turns_round_in_place_with_a_latched_direction():
+    cfg = GuidanceConfig(filter_tau_s=0.0, hysteresis_n=0.0, rate_limits=INF3)
+    guidance = Guidance(cfg, LIMITS, DT)
+    angle = math.radians(150)  # from behind, left side
+    cmd = guidance(30 * np.array([math.cos(angle), math.sin(angle)]))
+    np.testing.assert_allclose(cmd, [0.0, 0.0, 1.0])  # no backing up, full left turn
+    # the pull crosses straight behind to the right side: the direction stays latched
+    for deg in (175, -179, -170, -140, -100):
+        a = math.radians(deg)
+        np.testing.assert_allclose(guidance(30 * np.array([math.cos(a), math.sin(a)])), [0.0, 0.0, 1.0])
+    a = math.radians(-45)  # back in front: eq. (9) again
+    front = 30 * np.array([math.cos(a), math.sin(a)])
+    np.testing.assert_allclose(guidance(front), leash_command(front, limits=LIMITS))
+    # eq. (9) alone backs up and flips the yaw command at ±π
+    flips = [
+        leash_command(30 * np.array([math.cos(math.radians(d)), math.sin(math.radians(d))]))
+        for d in (179, -179)
+    ]
+    assert flips[0][0] < 0 and flips[0][2] * flips[1][2] < 0
+
+
+def test_rate_limits_bound_the_change_per_tick():
+    cfg = GuidanceConfig(filter_tau_s=0.0, hysteresis_n=0.0, rate_limits=(2.0, 2.0, 4.0))
+    guidance = Guidance(cfg, LIMITS, DT)
+    cmds = np.array([guidance(np.array([60.0, 0.0])) for _ in range(40)])
+    steps = np.abs(np.diff(np.vstack([np.zeros(3), cmds]), axis=0))
+    assert steps[:, 0].max() == pytest.approx(2.0 * DT)
+    assert cmds[-1, 0] == pytest.approx(1.5)  # reaches the clipped 0.05·60 = 3 → 1.5 m/s
+
+
+def test_chatter_and_stop_metrics():
+    assert yaw_sign_changes(np.array([0.5, -0.5, 0.05, -0.05, 0.5, 0.0, -0.3])) == 3
+    t = np.arange(0, 10, DT)
+    velocity = np.zeros((t.size, 3))
+    velocity[(t >= 6.0) & (t < 7.5), 0] = 0.5  # still moving 1.5 s into the stop at 6 s
+    velocity[(t >= 7.6) & (t < 7.7), 1] = 0.2
+    assert stop_speed({"t": t, "velocity": velocity}, 6.0, 3.0) == pytest.approx(0.2)
+
+
+def test_new_handle_paths():
+    origin = np.zeros(2)
+    stopgo = HandlePath("stopgo", stops=((3.0, 2.0),))
+    assert stopgo.handle(3.0, origin)[0] == stopgo.handle(5.0, origin)[0]  # stopped 3–5 s
+    assert stopgo.handle(6.0, origin)[0] == pytest.approx(stopgo.handle(3.0, origin)[0] + 0.7)
+    fig8 = HandlePath("figure8", radius=1.0)
+    s = np.linspace(0.0, 4 * np.pi, 400)
+    pts = fig8.planar(s)
+    assert pts[:, 1].max() == pytest.approx(2.0, abs=1e-3) and pts[:, 1].min() == pytest.approx(
+        -2.0, abs=1e-3
+    )
+    assert np.linalg.norm(np.diff(pts, axis=0), axis=1).max() < 0.05  # continuous
+    behind = HandlePath("behind", radius=1.0, lead=1.0)
+    end = behind.planar(np.array([np.pi]))[0]
+    np.testing.assert_allclose(end, [-2.0, 0.0], atol=1e-12)  # straight behind the start point

@@ -1,0 +1,99 @@
+"""Run folders survive interruption and misuse: lock, clean stop on signals, cut logs and
+checkpoints on resume, refused iteration counts and run names."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from forceloco import cli
+from forceloco.train import checkpoint
+from forceloco.train.config import preset_config
+from forceloco.train.logger import csv_up_to, read_csv
+from forceloco.train.run_folder import RunFolderError, RunLock, run_folder
+from forceloco.train.runner import resume, train
+
+
+@pytest.fixture
+def smoke_run(tmp_path):
+    run = tmp_path / "logs" / "r"
+    train(preset_config("smoke", iterations=4, save_interval=2), run, progress=False)
+    return run
+
+
+def test_a_locked_run_folder_refuses_a_second_process(tmp_path):
+    run = tmp_path / "r"
+    with RunLock(run):
+        with pytest.raises(
+            RunFolderError, match=f"in use by another training process \\(pid {os.getpid()}\\)"
+        ):
+            RunLock(run).__enter__()
+        with pytest.raises(RunFolderError, match="in use"):
+            train(preset_config("smoke"), run, progress=False)
+    with RunLock(run):  # released on exit
+        pass
+
+
+def test_sigterm_checkpoints_at_the_iteration_boundary_and_resume_continues(tmp_path):
+    root = tmp_path / "logs"
+    cmd = [
+        sys.executable,
+        "-m",
+        "forceloco.cli",
+        "train",
+        "--preset",
+        "smoke",
+        "--iterations",
+        "500",
+        "--run-name",
+        "sig",
+        "--log-root",
+        str(root),
+        "--no-progress",
+    ]
+    proc = subprocess.Popen(
+        cmd, stderr=subprocess.PIPE, text=True, env={**os.environ, "OMP_NUM_THREADS": "1"}
+    )
+    metrics = root / "sig" / "metrics.csv"
+    deadline = time.time() + 120
+    while not (metrics.exists() and len(metrics.read_text().splitlines()) >= 4) and time.time() < deadline:
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert "stopped by SIGTERM" in err and "--resume" in err and "Traceback" not in err
+    last = checkpoint.load(root / "sig")
+    rows = read_csv(metrics)
+    assert last["iteration"] == rows["iteration"][-1] >= 3  # nothing since the checkpoint is lost
+    resume(root / "sig", iterations=last["iteration"] + 1, progress=False)
+    assert read_csv(metrics)["iteration"] == [float(i) for i in range(1, last["iteration"] + 2)]
+
+
+def test_resume_drops_a_cut_metrics_row_and_skips_a_cut_checkpoint(smoke_run):
+    text = (smoke_run / "metrics.csv").read_text()
+    (smoke_run / "metrics.csv").write_text(text + "5,0.1,0.")  # a crash in the middle of a row
+    newest = smoke_run / "model_4.pt"
+    newest.write_bytes(newest.read_bytes()[:1000])  # cut short
+    with pytest.warns(UserWarning, match="skipping model_4.pt"):
+        resume(smoke_run, iterations=3, progress=False)
+    assert read_csv(smoke_run / "metrics.csv")["iteration"] == [1.0, 2.0, 3.0]
+    assert csv_up_to("it,a\n1,2\n2,", 5) == "it,a\n1,2\n"
+
+
+def test_meaningless_iterations_and_escaping_names_are_refused(smoke_run, tmp_path):
+    with pytest.raises(ValueError, match="already at iteration 4"):
+        resume(smoke_run, iterations=2, progress=False)
+    with pytest.raises(ValueError, match="finished its 4 iterations"):
+        resume(smoke_run, progress=False)
+    with pytest.raises(ValueError, match="iterations must be ≥ 1"):
+        preset_config("smoke", iterations=0)
+    for name in ("../x", "a/b", ".hidden", ""):
+        with pytest.raises(RunFolderError, match="plain folder name"):
+            run_folder(tmp_path, name)
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["train", "--preset", "smoke", "--run-name", "../x", "--log-root", str(tmp_path)])
+    assert exit_info.value.code == 2
+    assert not (tmp_path.parent / "x").exists()
