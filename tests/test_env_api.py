@@ -276,3 +276,18 @@ def test_model_randomization_draws_gains_contacts_and_menagerie_feet():
         assert info["diverged"] == 0
     plain = forceloco.make_env(4, seed=3, mode="train", nthread=1)
     assert plain.backend._per_sim == {}  # off by default: the model is shared, nothing drawn
+
+
+def test_reversals_reach_the_env_schedule():
+    env = forceloco.make_env(
+        32, seed=2, mode="train", nthread=1, commands={"reversal_share": 1.0, "resample_s": 0.1}
+    )
+    env.reset()
+    before = env.command.copy()
+    for _ in range(5):  # the 0.1 s period: one resample
+        env.step(np.zeros((32, 12)))
+    after = env.command
+    moved = np.any(before != after, axis=1) & np.any(before[:, :2] != 0, axis=1)
+    assert moved.any()
+    ratio = after[moved, 2] / before[moved, 2]
+    assert np.all((ratio <= -0.5) & (ratio >= -1.0))  # every resample reversed the command

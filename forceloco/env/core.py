@@ -293,9 +293,7 @@ class Go1Env:
         if cmd_ids.size:
             rng = self.random.for_ids(cmd_ids)
             new = sample_commands(rng, cmd_ids.size, self.cfg.commands, self.curriculum.scale)
-            self.command[cmd_ids] = reverse_some(
-                rng, self.command[cmd_ids], new, self.cfg.commands.reversal_share
-            )
+            self.command[cmd_ids] = reverse_some(rng, self.command[cmd_ids], new, self.cfg.commands)
         force_ids = self._force_timer.due()
         force_ids = force_ids[alive[force_ids] & ~self.force_pinned[force_ids]]
         if force_ids.size:
