@@ -3,16 +3,27 @@
 from __future__ import annotations
 
 import os
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from forceloco.env.core import Go1Env
 
 # headless by default: without a display, render offscreen through EGL (set before mujoco loads)
 if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
     os.environ["MUJOCO_GL"] = "egl"
 
 from forceloco.config import apply_overrides
-from forceloco.env import EnvConfig, Go1Env, Mode, config_for_mode
+from forceloco.env.config import EnvConfig, Mode, config_for_mode
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    if name == "Go1Env":  # loads MuJoCo: only on use, so `import forceloco.deploy.runtime` stays light
+        from forceloco.env.core import Go1Env
+
+        return Go1Env
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def make_env(num_envs: int, seed: int = 0, mode: Mode = "train", **overrides: Any) -> Go1Env:
@@ -21,6 +32,8 @@ def make_env(num_envs: int, seed: int = 0, mode: Mode = "train", **overrides: An
     Overrides name EnvConfig fields; nested configs take dicts, e.g.
     ``make_env(8, disturbances={"pushes": False})``. Unknown names raise ConfigError.
     """
+    from forceloco.env.core import Go1Env
+
     config = apply_overrides(config_for_mode(mode), overrides)
     return Go1Env(num_envs, seed=seed, config=config)
 

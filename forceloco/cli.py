@@ -10,8 +10,8 @@ import tyro
 
 from forceloco.config import ConfigError
 from forceloco.deploy.go1 import SDKMissingError
+from forceloco.render import RenderError
 from forceloco.render.play import play
-from forceloco.render.scene import RenderError
 from forceloco.train.checkpoint import CheckpointError
 from forceloco.train.config import Preset, Variant
 

@@ -82,10 +82,11 @@ def test_variants_without_estimate_export_nan_and_oracle_refuses():
         DeployModule(ActorCritic("oracle"))
 
 
-def test_runtime_imports_no_torch():
-    code = "import sys, forceloco.deploy.runtime, forceloco.deploy.go1; print('torch' in sys.modules)"
+@pytest.mark.parametrize("modules", ["forceloco.deploy.runtime, forceloco.deploy.go1", "forceloco.cli"])
+def test_runtime_and_cli_import_neither_torch_nor_mujoco(modules):
+    code = f"import sys, {modules}; print('torch' in sys.modules, 'mujoco' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "False"
+    assert out.stdout.strip() == "False False"
 
 
 def test_runtime_refuses_a_mismatched_layout(exported, tmp_path):

@@ -9,8 +9,6 @@ import numpy as np
 
 import forceloco
 from forceloco.env.spatial import quat_to_rotmat, to_world
-from forceloco.eval.controller import Controller
-from forceloco.render.scene import Go1Renderer, write_png, write_video
 from forceloco.robot import go1
 
 #: obs → (actions (N, 12), estimates (N, 6) [m/s; N] or None)
@@ -29,6 +27,8 @@ def load_policy(name: str, seed: int) -> Policy:
         return random_policy(seed)
     if not Path(name).exists():
         raise FileNotFoundError(f"--policy {name!r} is neither 'random' nor an existing checkpoint path")
+    from forceloco.eval.controller import Controller  # torch, only when a checkpoint is played
+
     return Controller.load(Path(name))
 
 
@@ -59,8 +59,12 @@ def play(
         width: image width, px.
         height: image height, px.
     """
+    from forceloco.render.scene import Go1Renderer, write_png, write_video
+
     if video is None and png is None:
         raise ValueError("nothing to write: give --video PATH.mp4 and/or --png PATH.png")
+    if seconds < go1.CONTROL_DT:
+        raise ValueError(f"--seconds must cover at least one {go1.CONTROL_DT} s step, got {seconds}")
     if not 0 < fps <= 1 / go1.CONTROL_DT:
         raise ValueError(f"--fps must be in (0, {1 / go1.CONTROL_DT:.0f}], got {fps}")
     act = load_policy(policy, seed)

@@ -7,6 +7,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from forceloco.render import RenderError
 from forceloco.robot.model import render_model
 
 ARROW_M_PER_N = 0.01  # arrow length per newton of force
@@ -14,10 +15,6 @@ ARROW_LIFT = np.array([0.0, 0.0, 0.15])  # arrows start above the trunk so the b
 ARROW_RGBA = np.array([0.95, 0.25, 0.1, 1.0], dtype=np.float32)
 ESTIMATE_RGBA = np.array([0.1, 0.6, 0.95, 1.0], dtype=np.float32)
 TETHER_RGBA = np.array([0.85, 0.85, 0.8, 1.0], dtype=np.float32)
-
-
-class RenderError(RuntimeError):
-    """No OpenGL context could be made for offscreen rendering."""
 
 
 class Go1Renderer:

@@ -24,7 +24,8 @@ import numpy as np
 from forceloco.deploy.runtime import Runtime
 from forceloco.deploy.sim import SimGo1
 from forceloco.interaction.guidance import Guidance, GuidanceConfig
-from forceloco.render.scene import ARROW_LIFT, ARROW_M_PER_N, ARROW_RGBA, ESTIMATE_RGBA, RenderError
+from forceloco.render import RenderError
+from forceloco.render.scene import ARROW_LIFT, ARROW_M_PER_N, ARROW_RGBA, ESTIMATE_RGBA
 from forceloco.robot import go1
 
 GRAVITY = 9.81  # m/s²

@@ -13,8 +13,6 @@ import subprocess
 from pathlib import Path
 from typing import Any
 
-import torch
-
 from forceloco import __version__
 from forceloco.env import layout
 
@@ -54,6 +52,8 @@ def save(path: Path, payload: dict[str, Any]) -> None:
 
 def write(path: Path, state: dict[str, Any]) -> None:
     """Serialize `state` with its digest to `path` (temp file, then rename)."""
+    import torch
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     buffer = io.BytesIO()
@@ -66,6 +66,8 @@ def write(path: Path, state: dict[str, Any]) -> None:
 
 def load(path: Path, variant: str | None = None) -> dict[str, Any]:
     """Load and check a checkpoint; `variant` (if given) must match the one it was trained as."""
+    import torch
+
     path = resolve(path)
     if not path.is_file():
         raise CheckpointError(f"checkpoint {path} not found; train one with `forceloco train`")

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from forceloco.algo.ppo import PPOConfig
+from forceloco.algo.config import PPOConfig
 from forceloco.config import ConfigError, apply_overrides, from_dict, require
 from forceloco.env.config import EnvConfig
 

@@ -1,0 +1,29 @@
+"""PPO settings (rsl_rl semantics, §IV-A) as a frozen dataclass; no torch import, so configs
+and the CLI load fast."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    learning_rate: float = 1e-3
+    desired_kl: float = 0.01
+    lr_min: float = 1e-5
+    lr_max: float = 1e-2
+    clip: float = 0.2
+    entropy_coef: float = 0.01
+    value_coef: float = 1.0
+    aux_coef: float = 3.0  # c in L = L_PPO + c·L_adapt
+    gamma: float = 0.99
+    lam: float = 0.95
+    epochs: int = 5
+    minibatches: int = 4
+    max_grad_norm: float = 1.0
+    #: the context encoder's (estimator's, VAE's) learning rate as a share of the scheduled
+    #: one. Its 450-input first layer makes its Adam steps ≈ 10× more KL per unit of lr than
+    #: the actor's (measured by `forceloco bench kl`), so with one lr the adaptive-KL schedule
+    #: held everything near 1e−5; at 0.1 both make a like share of the KL (docs/design.md, PPO)
+    context_lr_scale: float = 0.1
+    bf16: bool = True  # autocast rollout and update forwards (CPUs with AMX/AVX512-bf16)
