@@ -97,3 +97,18 @@ def test_meaningless_iterations_and_escaping_names_are_refused(smoke_run, tmp_pa
         cli.main(["train", "--preset", "smoke", "--run-name", "../x", "--log-root", str(tmp_path)])
     assert exit_info.value.code == 2
     assert not (tmp_path.parent / "x").exists()
+
+
+def test_a_resumed_run_repeats_the_uninterrupted_one_bit_for_bit(tmp_path):
+    cfg = preset_config("smoke", iterations=6, save_interval=3)
+    train(cfg, tmp_path / "whole", progress=False)
+    train(preset_config("smoke", iterations=3, save_interval=3), tmp_path / "cut", progress=False)
+    resume(tmp_path / "cut", iterations=6, progress=False)
+    whole, cut = read_csv(tmp_path / "whole" / "metrics.csv"), read_csv(tmp_path / "cut" / "metrics.csv")
+    measured = [k for k in whole if not k.startswith("perf/")]
+    assert len(measured) > 20
+    for key in measured:
+        assert cut[key] == pytest.approx(whole[key], nan_ok=True, rel=0, abs=0), key
+    a, b = checkpoint.load(tmp_path / "whole"), checkpoint.load(tmp_path / "cut")
+    for name, value in a["model"].items():
+        assert (value == b["model"][name]).all(), name

@@ -41,6 +41,23 @@ def _finite(name: str, value) -> np.ndarray:
     return value
 
 
+#: per-env arrays the env carries from step to step (saved and restored with `state_dict`)
+STATE_ARRAYS = (
+    "actions",
+    "last_actions",
+    "last_joint_vel",
+    "command",
+    "force_base",
+    "force_pinned",
+    "command_pinned",
+    "friction_pinned",
+    "episode_step",
+    "air_time",
+    "last_contact",
+    "tracking_sum",
+)
+
+
 class Go1Env:
     """N Go1 robots under sustained base forces. Observations (float32):
 
@@ -166,6 +183,44 @@ class Go1Env:
         info["curriculum"] = self.curriculum.scale
         self._obs = self._observe(done)
         return self._obs, reward.astype(np.float32), done, info
+
+    def state_dict(self) -> dict:
+        """Everything the next step depends on: per-env arrays, schedules, history, last
+        observation, curriculum, random streams and the physics state (copies)."""
+        if self._obs is None:
+            raise RuntimeError("call reset() before state_dict()")
+        return {
+            "num_envs": self.num_envs,
+            "arrays": {name: getattr(self, name).copy() for name in STATE_ARRAYS},
+            "episode_sums": {name: v.copy() for name, v in self.episode_sums.items()},
+            "timers": {name: t.state_dict() for name, t in self._timers().items()},
+            "history": self.history.buffer.copy(),
+            "observation": {name: v.copy() for name, v in self._obs.items()},
+            "curriculum": self.curriculum.state_dict(),
+            "random": self.random.state(),
+            "backend": self.backend.state_dict(),
+        }
+
+    def load_state_dict(self, state: dict) -> Obs:
+        """Continue from `state_dict()` of an env with the same config and size; returns the
+        observation the next action is chosen from."""
+        if state["num_envs"] != self.num_envs:
+            raise ValueError(f"the saved env state has {state['num_envs']} envs, this env {self.num_envs}")
+        for name in STATE_ARRAYS:
+            getattr(self, name)[...] = state["arrays"][name]
+        for name, value in state["episode_sums"].items():
+            self.episode_sums[name][...] = value
+        for name, timer in self._timers().items():
+            timer.load_state_dict(state["timers"][name])
+        self.history.buffer = state["history"].copy()
+        self._obs = {name: v.copy() for name, v in state["observation"].items()}
+        self.curriculum.load_state_dict(state["curriculum"])
+        self.random.set_state(state["random"])
+        self.backend.load_state_dict(state["backend"])
+        return self._obs
+
+    def _timers(self) -> dict[str, Schedule]:
+        return {"command": self._command_timer, "force": self._force_timer, "push": self._push_timer}
 
     def set_force(self, force_base: np.ndarray, ids: np.ndarray | None = None) -> None:
         """Pin the external force (base frame, N), (3,) or (len(ids), 3); stops resampling."""

@@ -49,6 +49,13 @@ class Schedule:
     def restart(self, ids: np.ndarray) -> None:
         self.remaining[ids] = self.period[ids]
 
+    def state_dict(self) -> dict[str, np.ndarray]:
+        return {"period": self.period.copy(), "remaining": self.remaining.copy()}
+
+    def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
+        self.period[...] = state["period"]
+        self.remaining[...] = state["remaining"]
+
     def set_period(self, ids: np.ndarray, period_steps: np.ndarray | float) -> None:
         self.period[ids] = period_steps
         self.remaining[ids] = self.period[ids]

@@ -36,6 +36,12 @@ class PhysicsBackend(Protocol):
     def set_friction(self, ids: np.ndarray, mu: np.ndarray) -> None:
         """Sliding friction coefficient (len(ids),) on the feet and the floor of each sim."""
 
+    def state_dict(self) -> dict[str, np.ndarray]:
+        """The simulations' integration state and per-simulation model fields."""
+
+    def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
+        """Restore `state_dict()` so the next step continues exactly."""
+
     def set_pd_gains(self, ids: np.ndarray, kp: np.ndarray, kd: np.ndarray) -> None:
         """Joint PD gains (len(ids), 12): kp N·m/rad, kd N·m·s/rad."""
 

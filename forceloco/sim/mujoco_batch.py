@@ -84,6 +84,31 @@ class MujocoBatchBackend:
         # MuJoCo takes the larger friction of two geoms: set it on both feet and floor (Table III)
         self._friction[np.ix_(ids, self._friction_geoms, [0])] = np.asarray(mu)[:, None, None]
 
+    #: MjData fields that fix what the next step computes (MuJoCo's integration state)
+    STATE_FIELDS = ("qpos", "qvel", "act", "ctrl", "qacc_warmstart", "qfrc_applied", "xfrc_applied", "time")
+
+    def state_dict(self) -> dict[str, np.ndarray]:
+        """Every simulation's integration state and per-simulation model fields (copies)."""
+        state = {f"data.{name}": self.batch.bind(name).copy() for name in self.STATE_FIELDS}
+        state["model.geom_friction"] = self._friction.copy()
+        state.update({f"model.{name}": v.copy() for name, v in self._per_sim.items()})
+        return state
+
+    def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
+        """Restore `state_dict()`: the next step continues exactly where it was taken."""
+        for key, value in state.items():
+            kind, name = key.split(".", 1)
+            target = (
+                self.batch.bind(name)
+                if kind == "data"
+                else (self._friction if name == "geom_friction" else self._expanded(name))
+            )
+            if target.shape != value.shape:
+                raise ValueError(f"saved {key} has shape {value.shape}, this backend {target.shape}")
+            target[...] = value
+        self.batch.forward(self._all, stage=mujoco.mjtStage.mjSTAGE_VEL)
+        self._warnings = self.batch.warning[:, :, 0].sum(axis=1)  # this process's own counters
+
     def set_pd_gains(self, ids: np.ndarray, kp: np.ndarray, kd: np.ndarray) -> None:
         """Position-actuator gains (len(ids), 12): kp N·m/rad, kd N·m·s/rad."""
         gain, bias = self._expanded("actuator_gainprm"), self._expanded("actuator_biasprm")

@@ -111,9 +111,9 @@ def samples(ckpt: dict[str, Any]) -> int:
 
 
 def slim(src: Path, dst: Path) -> Path:
-    """Copy a checkpoint without optimizer and RNG state (for shipping; not resumable)."""
+    """Copy a checkpoint without optimizer, RNG and env state (for shipping; not resumable)."""
     ckpt = load(src)
-    ckpt.update(optimizer=None, rng=None, slim=True)
+    ckpt.update(optimizer=None, rng=None, env_state=None, episode_progress=None, slim=True)
     write(dst, ckpt)
     return dst
 

@@ -72,6 +72,9 @@ class Runner:
                     "torch": torch.get_rng_state(),
                     "ppo": self.ppo.generator.get_state(),
                 },
+                # the robots mid-episode, so a resumed run continues bit for bit
+                "env_state": self.env.state_dict(),
+                "episode_progress": {"returns": self._returns.copy(), "lengths": self._lengths.copy()},
             },
         )
         return path
@@ -97,25 +100,19 @@ class Runner:
         self.wall_s = float(ckpt.get("wall_s", 0.0))
 
     def restore(self, ckpt: dict) -> None:
-        """Continue exactly where a checkpoint of this run stopped (also its RNG streams)."""
+        """Continue exactly where a checkpoint of this run stopped: training state, RNG streams
+        and the robots mid-episode (the resumed run repeats the uninterrupted one bit for bit)."""
         if ckpt.get("slim"):
             raise checkpoint.CheckpointError(
                 "this is a slim (inference-only) checkpoint without optimizer and RNG state; "
                 "resume from the run folder's model_<iter>.pt instead"
             )
         self.warm_start(ckpt)
-        env_state = ckpt["rng"]["env"]
-        if isinstance(env_state, dict) and "count" in env_state:
-            self.env.random.set_state(env_state)
-        else:  # written before the per-env counter RNG (forceloco 0.1.0 at 8cd71d7)
-            warnings.warn(
-                "the checkpoint's env RNG state predates per-env streams; env draws restart "
-                "from the run's seed (training state is otherwise fully restored)",
-                stacklevel=2,
-            )
         torch.set_rng_state(ckpt["rng"]["torch"])
         self.ppo.generator.set_state(ckpt["rng"]["ppo"])
-        self.obs = self.env.reset()  # physics restarts from fresh episodes
+        self.obs = self.env.load_state_dict(ckpt["env_state"])
+        self._returns[:] = ckpt["episode_progress"]["returns"]
+        self._lengths[:] = ckpt["episode_progress"]["lengths"]
 
     # ------------------------------------------------------------ the loop
     def collect(self) -> dict[str, float]:
