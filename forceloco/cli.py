@@ -8,85 +8,13 @@ from typing import Annotated, Literal
 
 import tyro
 
+from forceloco.bench.command import bench
 from forceloco.config import ConfigError
 from forceloco.deploy.go1 import SDKMissingError
 from forceloco.render import RenderError
 from forceloco.render.play import play
 from forceloco.train.checkpoint import CheckpointError
 from forceloco.train.config import Preset, Variant
-
-
-def bench(
-    target: Annotated[
-        Literal["env", "learn", "train", "precision", "deploy", "time-to-walk", "kl"],
-        tyro.conf.arg(help="what to benchmark"),
-    ],
-    /,
-    envs: int | None = None,
-    steps: int | None = None,
-    iterations: int = 5,
-    nthread: int = 0,
-    checkpoint: Path = Path("checkpoints/ours"),
-    minutes: float = 30.0,
-    every: float = 5.0,
-    seed: int = 7,
-    out: Path = Path("logs/time_to_walk"),
-    label: str = "",
-    run: Path | None = None,
-    json: Path | None = None,
-) -> None:
-    """Speed and memory benchmarks, measured side by side with a reference.
-
-    Args:
-        target: env (env step vs raw Batch.step), learn (PPO update vs rsl-rl-lib), train
-            (rollout + update samples/s and their split), precision (fp32 vs bf16 loss curves),
-            deploy (single-tick latency), time-to-walk (train the cpu preset for --minutes,
-            then `forceloco check` every checkpoint saved along the way), kl (which
-            parameter group's update makes the KL, from a training checkpoint).
-        envs: parallel environments (default: env 1024, learn 4096, train 1024, precision 256).
-        steps: env: timed control steps (200); learn: steps per env in the batch (24).
-        iterations: train: timed iterations; precision: iterations per run.
-        nthread: env: physics threads (0 = all CPUs).
-        checkpoint: deploy: the checkpoint whose exported graph is timed; kl: a run folder's
-            model_<iter>.pt (with optimizer state).
-        minutes: time-to-walk: wall minutes of training.
-        every: time-to-walk: minutes between checked checkpoints.
-        seed: time-to-walk: training seed.
-        out: time-to-walk: run folder of the training.
-        label: time-to-walk: legend label of this measurement.
-        run: time-to-walk: score this existing run folder's checkpoints (by their recorded
-            training wall time) instead of training.
-        json: write the figures here.
-    """
-    if target == "kl":
-        from forceloco.bench import kl
-
-        kl.run(checkpoint, json_path=json)
-    elif target == "time-to-walk":
-        from forceloco.bench import time_to_walk
-
-        time_to_walk.run(minutes, every, seed, "cpu", out=out, json_path=json, label=label, existing=run)
-    elif target == "env":
-        from forceloco.bench import env_step
-
-        env_step.run(envs or 1024, steps or 200, nthread, json)
-    elif target == "learn":
-        from forceloco.bench import learn
-
-        learn.run(envs or 4096, steps or 24, json)
-    elif target == "train":
-        from forceloco.bench import train_step
-
-        train_step.run(envs or 1024, iterations, json_path=json)
-    elif target == "deploy":
-        from forceloco.bench import deploy as deploy_bench
-
-        deploy_bench.run(checkpoint, steps or 2000, json)
-    else:
-        from forceloco.bench import precision
-
-        png = json.with_suffix(".png") if json is not None else None
-        precision.run(envs or 256, iterations, png=png, json_path=json)
 
 
 def train(
@@ -122,20 +50,14 @@ def train(
     """
     from forceloco.config import parse_assignments
     from forceloco.train.config import preset_config
-    from forceloco.train.run_folder import run_folder
+    from forceloco.train.run_folder import existing_run, run_folder
     from forceloco.train.runner import resume as resume_run
     from forceloco.train.runner import train as train_run
 
     if resume is not None and init_from is not None:
         raise ValueError("--resume continues a run, --init-from starts a new one: pass one of them")
     if resume is not None:
-        run_dir = Path(resume) if Path(resume).is_dir() else log_root / resume
-        if not run_dir.is_dir():
-            raise FileNotFoundError(
-                f"no run folder {run_dir} to resume; runs in {log_root}: "
-                + ", ".join(sorted(p.name for p in log_root.glob("*")))
-            )
-        last = resume_run(run_dir, iterations, progress, parse_assignments(env))
+        last = resume_run(existing_run(log_root, resume), iterations, progress, parse_assignments(env))
     else:
         cfg = preset_config(
             preset,
@@ -201,13 +123,9 @@ def curves(
     title: str = "",
 ) -> None:
     """Plot training curves of runs (raw light, Gaussian-smoothed σ = 3 samples solid)."""
-    from forceloco.eval.figures import training_curves
+    from forceloco.eval.figures import labelled_runs, training_curves
 
-    parsed = dict(r.split("=", 1) if "=" in r else (Path(r).name, r) for r in runs)
-    for label, path in parsed.items():
-        if not (Path(path) / "metrics.csv").is_file() and not Path(path).is_file():
-            raise FileNotFoundError(f"{path} holds no metrics.csv (run {label!r})")
-    print(f"wrote {training_curves({k: Path(v) for k, v in parsed.items()}, out, title)}")
+    print(f"wrote {training_curves(labelled_runs(runs), out, title)}")
 
 
 Protocol = Literal["force", "tracking", "survival", "transient", "payload", "pulls", "payload-walk", "all"]
@@ -266,17 +184,9 @@ def export(
 
 
 def _runtime(checkpoint: Path | None, onnx: Path | None):
-    """A Runtime from an export folder, or from a checkpoint exported in memory."""
-    from forceloco.deploy.runtime import Runtime
+    from forceloco.deploy.export import runtime_for
 
-    if (checkpoint is None) == (onnx is None):
-        raise ValueError("give exactly one of --checkpoint PATH or --onnx DIR")
-    if onnx is not None:
-        return Runtime.load(onnx)
-    from forceloco.deploy.export import load_module, onnx_bytes
-
-    module, spec = load_module(checkpoint)
-    return Runtime(onnx_bytes(module), spec)
+    return runtime_for(checkpoint, onnx)
 
 
 LeashPath = Literal["straight", "turn180", "circle", "figure8", "stopgo", "behind"]
@@ -359,48 +269,39 @@ def deploy(
     from forceloco.deploy.runtime import Runtime
 
     runtime = Runtime.load(onnx)
+    if payload < 0:
+        raise ValueError(f"--payload is a mass in kg and must be ≥ 0, got {payload}")
+    if json is not None and not json.parent.is_dir():
+        raise FileNotFoundError(f"--json {json}: folder {json.parent} does not exist")
     if sim:
-        from forceloco.deploy.trials import sim_to_sim
+        from forceloco.deploy.trials import sim_to_sim, sim_to_sim_table
 
         if (command is None) == (leash is None):
             raise ValueError("give either --command VX VY WZ or --leash PATH")
         figures = sim_to_sim(runtime, seconds, None if command is None else list(command), leash, payload)
-        keys = [k for k, v in figures["training"].items() if not isinstance(v, bool)]
-        print(f"{'':24}{'training physics':>18}{'menagerie dt 0.002':>20}{'gap':>10}")
-        for k in keys:
-            row = [figures["training"][k], figures["menagerie"][k], figures["gap"][k]]
-            print(f"{k:24}" + "".join(f"{v:>{w}.3f}" for v, w in zip(row, (18, 20, 10), strict=True)))
-        print(f"{'fell':24}{figures['training']['fell']!s:>18}{figures['menagerie']['fell']!s:>20}")
+        print(sim_to_sim_table(figures))
         if json is not None:
             import json as json_lib
 
-            json.parent.mkdir(parents=True, exist_ok=True)
             json.write_text(json_lib.dumps(figures, indent=2) + "\n")
             print(f"wrote {json}")
         return
     if leash is not None or payload:
         raise ValueError("--leash and --payload are simulation scenarios; add --sim")
-    import csv
-
     import numpy as np
 
-    from forceloco.deploy.go1 import AdapterConfig, Go1Adapter
+    from forceloco.deploy.go1 import AdapterConfig, CommandLog, Go1Adapter
 
     fixed = np.zeros(3) if command is None else np.asarray(command, dtype=float)
-    rows: list = []
+    commands = CommandLog()
     adapter = Go1Adapter(
-        runtime,
-        lambda t: fixed,
-        AdapterConfig(robot_ip=robot_ip, dry_run=not live),
-        on_command=lambda tick, phase, targets: rows.append([tick, phase, *np.round(targets.q, 5)]),
+        runtime, lambda t: fixed, AdapterConfig(robot_ip=robot_ip, dry_run=not live), on_command=commands
     )
     try:
         reason = adapter.run(seconds)
     finally:  # the log also covers runs cut short (the damping stop was sent either way)
         if log is not None:
-            with log.open("w", newline="") as f:
-                csv.writer(f).writerows([["tick", "phase", *[f"q_{i}" for i in range(12)]], *rows])
-            print(f"wrote {log}")
+            print(f"wrote {commands.write(log)}")
     print(
         f"{'live' if live else 'dry-run'}: {adapter.controller.ticks} ticks, {adapter.sent} packets sent, "
         f"final phase {adapter.controller.phase}" + (f" (tripped: {reason})" if reason else "")

@@ -108,3 +108,15 @@ def torch_backend(module: DeployModule, threads: int = 1):
         return [t.numpy() for t in module(torch.from_numpy(obs), torch.from_numpy(history))]
 
     return run
+
+
+def runtime_for(checkpoint: Path | None = None, onnx: Path | None = None):
+    """A Runtime from an export folder (`onnx`), or from a checkpoint exported in memory."""
+    from forceloco.deploy.runtime import Runtime
+
+    if (checkpoint is None) == (onnx is None):
+        raise ValueError("give exactly one of --checkpoint PATH or --onnx DIR")
+    if onnx is not None:
+        return Runtime.load(onnx)
+    module, spec = load_module(checkpoint)
+    return Runtime(onnx_bytes(module), spec)

@@ -14,12 +14,14 @@ The SDK's joint order (FR_0 … RL_2) is forceloco's canonical order: no remappi
 
 from __future__ import annotations
 
+import csv
 import signal
 import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -167,6 +169,23 @@ class LowLevelController:
                 return self.damping()
         n = go1.NUM_JOINTS
         return MotorTargets(self._q_des.copy(), np.zeros(n), np.full(n, self.cfg.kp), np.full(n, self.cfg.kd))
+
+
+class CommandLog:
+    """`on_command` recorder of the adapter: one row per tick (tick, phase, the 12 q targets)."""
+
+    def __init__(self) -> None:
+        self.rows: list[list] = []
+
+    def __call__(self, tick: int, phase: str, targets: MotorTargets) -> None:
+        self.rows.append([tick, phase, *np.round(targets.q, 5)])
+
+    def write(self, path: Path) -> Path:
+        with Path(path).open("w", newline="") as f:
+            csv.writer(f).writerows(
+                [["tick", "phase", *[f"q_{i}" for i in range(go1.NUM_JOINTS)]], *self.rows]
+            )
+        return Path(path)
 
 
 class SDKMissingError(ImportError):

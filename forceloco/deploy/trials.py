@@ -197,3 +197,15 @@ def sim_to_sim(
         if isinstance(v, float)
     }
     return out
+
+
+def sim_to_sim_table(figures: dict[str, dict]) -> str:
+    """The sim-to-sim figures as a text table: training physics, Menagerie, gap."""
+    lines = [f"{'':24}{'training physics':>18}{'menagerie dt 0.002':>20}{'gap':>10}"]
+    for key, value in figures["training"].items():
+        if isinstance(value, bool):
+            continue
+        row = [value, figures["menagerie"][key], figures["gap"][key]]
+        lines.append(f"{key:24}" + "".join(f"{v:>{w}.3f}" for v, w in zip(row, (18, 20, 10), strict=True)))
+    lines.append(f"{'fell':24}{figures['training']['fell']!s:>18}{figures['menagerie']['fell']!s:>20}")
+    return "\n".join(lines)

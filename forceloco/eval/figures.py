@@ -36,6 +36,18 @@ def gaussian_smooth(values: np.ndarray, sigma: float = SMOOTH_SIGMA) -> np.ndarr
         return np.where(den > 0, num / den, np.nan)
 
 
+def labelled_runs(items: list[str]) -> dict[str, Path]:
+    """{label: run folder or metrics.csv} from "LABEL=PATH" or "PATH" (label: the folder name);
+    each must hold a metrics.csv."""
+    runs = {}
+    for item in items:
+        label, path = item.split("=", 1) if "=" in item else (Path(item).name, item)
+        if not (Path(path) / "metrics.csv").is_file() and not Path(path).is_file():
+            raise FileNotFoundError(f"{path} holds no metrics.csv (run {label!r})")
+        runs[label] = Path(path)
+    return runs
+
+
 def training_curves(runs: dict[str, Path], out: Path, title: str = "") -> Path:
     """Plot the CURVE_PANELS of each run's metrics.csv (label → run folder or csv) into `out`."""
     import matplotlib

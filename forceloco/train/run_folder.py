@@ -26,6 +26,15 @@ def run_folder(log_root: Path, name: str) -> Path:
     return log_root / name
 
 
+def existing_run(log_root: Path, name_or_path: str) -> Path:
+    """The run folder to resume: a path to a folder, or a run name under `log_root`."""
+    run_dir = Path(name_or_path) if Path(name_or_path).is_dir() else log_root / name_or_path
+    if not run_dir.is_dir():
+        runs = ", ".join(sorted(p.name for p in Path(log_root).glob("*") if p.is_dir())) or "none"
+        raise FileNotFoundError(f"no run folder {run_dir} to resume; runs in {log_root}: {runs}")
+    return run_dir
+
+
 class RunLock:
     """Exclusive lock on a run folder for the lifetime of a training process (released by the
     OS if the process dies); a second `train`/`--resume` on the same folder fails at once."""
