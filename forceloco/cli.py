@@ -10,7 +10,7 @@ import tyro
 
 from forceloco.bench.command import bench
 from forceloco.config import ConfigError
-from forceloco.deploy.go1 import SDKMissingError
+from forceloco.deploy.go1_adapter import SDKMissingError
 from forceloco.render import RenderError
 from forceloco.render.play import play
 from forceloco.train.checkpoint import CheckpointError
@@ -290,7 +290,7 @@ def deploy(
         raise ValueError("--leash and --payload are simulation scenarios; add --sim")
     import numpy as np
 
-    from forceloco.deploy.go1 import AdapterConfig, CommandLog, Go1Adapter
+    from forceloco.deploy.go1_adapter import AdapterConfig, CommandLog, Go1Adapter
 
     fixed = np.zeros(3) if command is None else np.asarray(command, dtype=float)
     commands = CommandLog()

@@ -12,10 +12,10 @@ import pytest
 import torch
 
 from forceloco import cli
+from forceloco.deploy.contract import LayoutError, deploy_layout
 from forceloco.deploy.export import DeployModule, ExportError, export, load_module, onnx_bytes
-from forceloco.deploy.layout import LayoutError, deploy_layout
 from forceloco.deploy.runtime import InputError, Reading, Runtime
-from forceloco.deploy.sim import Leash, SimGo1, simulate
+from forceloco.deploy.single_robot import Leash, SimGo1, simulate
 from forceloco.env import layout
 from forceloco.env.config import CommandConfig
 from forceloco.interaction.leash import trained_limits
@@ -82,7 +82,9 @@ def test_variants_without_estimate_export_nan_and_oracle_refuses():
         DeployModule(ActorCritic("oracle"))
 
 
-@pytest.mark.parametrize("modules", ["forceloco.deploy.runtime, forceloco.deploy.go1", "forceloco.cli"])
+@pytest.mark.parametrize(
+    "modules", ["forceloco.deploy.runtime, forceloco.deploy.go1_adapter", "forceloco.cli"]
+)
 def test_runtime_and_cli_import_neither_torch_nor_mujoco(modules):
     code = f"import sys, {modules}; print('torch' in sys.modules, 'mujoco' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -5,14 +5,14 @@ import socket
 import numpy as np
 import pytest
 
-from forceloco.deploy.go1 import (
+from forceloco.deploy.contract import deploy_layout
+from forceloco.deploy.go1_adapter import (
     POLICY_EVERY,
     POS_STOP,
     AdapterConfig,
     LowLevelController,
     LowReading,
 )
-from forceloco.deploy.layout import deploy_layout
 from forceloco.deploy.runtime import Runtime
 from forceloco.env.config import CommandConfig
 from forceloco.interaction.leash import trained_limits
@@ -112,7 +112,7 @@ def test_small_tilt_does_not_trip_but_a_stale_state_does():
 
 def _loopback_adapter(dry_run: bool):
     pytest.importorskip("unitree_legged_sdk")
-    from forceloco.deploy.go1 import Go1Adapter
+    from forceloco.deploy.go1_adapter import Go1Adapter
 
     robot = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     robot.bind(("127.0.0.1", 0))
@@ -168,7 +168,7 @@ def _scripted_adapter(monkeypatch, backend=None, **cfg):
     """A loopback adapter (real SDK objects) whose LowState is a level robot at q_nominal with a
     tick counter that advances every read; records (phase, kp) of every tick."""
     pytest.importorskip("unitree_legged_sdk")
-    import forceloco.deploy.go1 as go1_adapter
+    import forceloco.deploy.go1_adapter as go1_adapter
 
     counter = iter(range(1, 10**9))
     monkeypatch.setattr(go1_adapter, "low_reading", lambda s: state(next(counter), go1.Q_NOMINAL))
@@ -245,7 +245,7 @@ def test_a_stall_of_the_loop_does_not_trip_the_stale_check(monkeypatch):
     import time
 
     pytest.importorskip("unitree_legged_sdk")
-    import forceloco.deploy.go1 as go1_adapter
+    import forceloco.deploy.go1_adapter as go1_adapter
 
     start = time.perf_counter()
     # the robot streams at 500 Hz whatever our loop does: the tick follows wall time

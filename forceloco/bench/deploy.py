@@ -12,7 +12,7 @@ import numpy as np
 from forceloco.bench.common import report
 from forceloco.deploy.export import load_module, onnx_bytes, torch_backend
 from forceloco.deploy.runtime import Runtime
-from forceloco.deploy.sim import SimGo1
+from forceloco.deploy.single_robot import SimGo1
 from forceloco.robot import go1
 
 TARGET_MEDIAN_US = 50.0  # onnxruntime, this box

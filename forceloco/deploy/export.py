@@ -16,7 +16,7 @@ from pathlib import Path
 import torch
 from torch import nn
 
-from forceloco.deploy.layout import LAYOUT_FILE, MODEL_FILE, deploy_layout
+from forceloco.deploy.contract import LAYOUT_FILE, MODEL_FILE, deploy_layout
 from forceloco.env import layout
 from forceloco.interaction.leash import trained_limits
 from forceloco.nets.actor_critic import ActorCritic

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from forceloco.deploy.layout import LAYOUT_FILE, MODEL_FILE, LayoutError, check_layout
+from forceloco.deploy.contract import LAYOUT_FILE, MODEL_FILE, LayoutError, check_layout
 from forceloco.env import layout
 from forceloco.env.observations import History, policy_obs
 from forceloco.env.spatial import projected_gravity_quat

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from forceloco.deploy.runtime import Runtime
-from forceloco.deploy.sim import Leash, SimGo1, simulate
+from forceloco.deploy.single_robot import Leash, SimGo1, simulate
 from forceloco.eval import metrics
 from forceloco.interaction.guidance import GuidanceConfig
 from forceloco.interaction.heading import THRESHOLD, heading_reference

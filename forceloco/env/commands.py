@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from forceloco.env.config import CommandConfig
-from forceloco.env.random import RandomSource
+from forceloco.env.rng import RandomSource
 
 
 def sample_commands(rng: RandomSource, n: int, cfg: CommandConfig, scale: float) -> np.ndarray:

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from forceloco.config import require
+from forceloco.robot import go1
 
 Mode = Literal["train", "eval"]
 
@@ -37,7 +38,7 @@ class RewardParams:
     """Constants inside the Table II terms."""
 
     tracking_sharpness: float = 4.0  # exp(−4·error²)
-    nominal_height: float = 0.26  # m
+    nominal_height: float = go1.NOMINAL_HEIGHT  # m
     air_time_target: float = 0.5  # s
     soft_limit_fraction: float = 0.9
     contact_threshold: float = 1.0  # N, vertical foot force for c_i

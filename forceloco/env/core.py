@@ -12,9 +12,9 @@ from forceloco.env.commands import CommandCurriculum, reverse_some, sample_comma
 from forceloco.env.config import EnvConfig
 from forceloco.env.disturbances import Schedule, sample_force, sample_friction, sample_push
 from forceloco.env.observations import History, add_noise, noise_half_widths, policy_obs
-from forceloco.env.random import EnvRandom
 from forceloco.env.randomization import menagerie_envs, randomize
 from forceloco.env.rewards import RewardFunction, tracking_lin_vel
+from forceloco.env.rng import EnvRandom
 from forceloco.env.snapshot import Snapshot
 from forceloco.env.spatial import (
     projected_gravity,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from forceloco.env.random import RandomSource
+from forceloco.env.rng import RandomSource
 
 
 def sample_friction(rng: RandomSource, n: int, bounds: tuple[float, float]) -> np.ndarray:

@@ -6,7 +6,7 @@ import numpy as np
 
 from forceloco.env import layout
 from forceloco.env.config import NoiseConfig
-from forceloco.env.random import RandomSource
+from forceloco.env.rng import RandomSource
 from forceloco.robot import go1
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from forceloco.env.config import ModelRandomization
-from forceloco.env.random import RandomSource
+from forceloco.env.rng import RandomSource
 from forceloco.robot import go1
 from forceloco.sim.backend import PhysicsBackend
 

@@ -17,8 +17,8 @@ from forceloco.env.config import eval_config
 from forceloco.env.spatial import quat_to_rotmat, to_base
 from forceloco.eval import metrics, rollout
 from forceloco.eval.controller import Controller
-from forceloco.eval.payload import payload_model, payload_weight
 from forceloco.robot import go1
+from forceloco.robot.payload import PAYLOAD_MASS, payload_model
 from forceloco.sim.mujoco_batch import MujocoBatchBackend
 
 SWEEP_FORCES = np.arange(-50.0, 50.0 + 1e-9, 5.0)  # N, 21 levels
@@ -281,7 +281,7 @@ def payload_walk(controllers: dict[str, Controller], s: Settings) -> dict:
         return np.array([v, 0.0, 0.0])
 
     model = payload_model()
-    rows, summary, series = [], {}, {"payload_kg": float(payload_weight()[2] / -9.81)}
+    rows, summary, series = [], {}, {"payload_kg": PAYLOAD_MASS}
     for method, ctl in controllers.items():
         backend = MujocoBatchBackend(s.robots, model=model)
         res = _timeline(ctl, 12.0, s, lambda t: (np.zeros(3), "base"), backend=backend, command=command)

@@ -16,8 +16,9 @@ from forceloco.env import Go1Env, layout
 from forceloco.env.spatial import quat_to_rotmat, to_base
 from forceloco.eval import metrics
 from forceloco.eval.controller import Controller
+from forceloco.robot import go1
 
-GRAVITY = np.array([0.0, 0.0, -9.81])
+GRAVITY = np.array([0.0, 0.0, -go1.GRAVITY])
 
 
 @dataclass
@@ -35,7 +36,7 @@ class Rollout:
 
     @property
     def time(self) -> np.ndarray:
-        return np.arange(1, self.d_vel.shape[0] + 1) * 0.02
+        return np.arange(1, self.d_vel.shape[0] + 1) * go1.CONTROL_DT
 
 
 def contact_force_estimate(env: Go1Env) -> np.ndarray:

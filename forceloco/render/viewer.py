@@ -22,13 +22,12 @@ import mujoco
 import numpy as np
 
 from forceloco.deploy.runtime import Runtime
-from forceloco.deploy.sim import SimGo1
+from forceloco.deploy.single_robot import SimGo1
 from forceloco.interaction.guidance import Guidance, GuidanceConfig
 from forceloco.render import RenderError
 from forceloco.render.scene import ARROW_LIFT, ARROW_M_PER_N, ARROW_RGBA, ESTIMATE_RGBA
 from forceloco.robot import go1
 
-GRAVITY = 9.81  # m/s²
 PAYLOAD_KG = 5.0
 #: GLFW key codes → command change (v_x m/s, v_y m/s, ω_z rad/s) per press
 KEY_STEPS = {
@@ -129,7 +128,7 @@ def run_viewer(
             with handle.lock():
                 human = sim.data.xfrc_applied.copy()  # the perturbation written by the last sync
                 rot = sim.rot
-                payload_world = np.array([0.0, 0.0, -PAYLOAD_KG * GRAVITY * state.payload])
+                payload_world = np.array([0.0, 0.0, -PAYLOAD_KG * go1.GRAVITY * state.payload])
                 applied_base = rot.T @ (human[:, :3].sum(axis=0) + payload_world)  # what ξ̂ estimates
                 if leash:
                     state.command = guidance(estimate[:2])

@@ -29,6 +29,7 @@ TERMINATION_BODIES: tuple[str, ...] = (BASE_BODY,)
 NOMINAL_LEG = (0.0, 1.0, -2.0)
 Q_NOMINAL = np.tile(np.array(NOMINAL_LEG), len(LEGS))
 NOMINAL_HEIGHT = 0.26  # m (§III-F)
+GRAVITY = 9.81  # m/s², |g| of the simulation (MuJoCo's default)
 ACTION_SCALE = 0.2  # q_des = q_nominal + 0.2 a (§III-C)
 
 KP = 30.0  # N·m/rad (§IV-B deployment gains)

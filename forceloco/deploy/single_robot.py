@@ -16,11 +16,11 @@ from forceloco.deploy.runtime import Reading, Runtime
 from forceloco.env.config import EnvConfig
 from forceloco.env.spatial import projected_gravity, quat_to_rotmat, to_base, yaw
 from forceloco.env.terminations import overturned
-from forceloco.eval.payload import add_payload
 from forceloco.interaction.guidance import Guidance, GuidanceConfig
 from forceloco.interaction.tether import HandlePath, Tether
 from forceloco.robot import go1
 from forceloco.robot.model import Contacts, build_spec, model_index, with_home_pose
+from forceloco.robot.payload import add_payload
 
 #: reset height and tilt limit as in the env (docs/design.md#falls)
 ENV_DEFAULTS = EnvConfig()
@@ -139,7 +139,7 @@ def simulate(
     cmd = np.zeros(3) if command is None else np.asarray(command, dtype=float)
     estimate = np.zeros(3)
     fell = False
-    weight = np.array([0.0, 0.0, -9.81 * sim.payload_kg])
+    weight = np.array([0.0, 0.0, -go1.GRAVITY * sim.payload_kg])
     limits = tuple(runtime.spec["command_limits"])  # the model's own trained ranges
     guidance = Guidance(leash.guidance, limits, go1.CONTROL_DT) if leash is not None else None
     for k in range(steps):

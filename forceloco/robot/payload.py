@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import mujoco
-import numpy as np
 
 from forceloco.robot.model import build_spec, with_home_pose
 
@@ -36,8 +35,3 @@ def add_payload(spec: mujoco.MjSpec, mass: float = PAYLOAD_MASS) -> None:
     geom.contype = geom.conaffinity = 0
     geom.mass = 0.0
     geom.rgba = [0.8, 0.5, 0.1, 1.0]
-
-
-def payload_weight(mass: float = PAYLOAD_MASS) -> np.ndarray:
-    """The payload's weight (3,), N, world frame."""
-    return np.array([0.0, 0.0, -9.81 * mass])
