@@ -37,12 +37,11 @@ def snapshot(**changes) -> Snapshot:
     return Snapshot(**fields)
 
 
-def term(name, s, ctx=None):
-    fn = rewards.TERMS[name]
-    ctx = {"foot_position": NOMINAL_XY, "stand_still": 0.1, "feet_air_time": 0.1}.get(name, ctx)
-    if name == "joint_limit":
-        ctx = np.stack(go1.soft_joint_limits(0.9))
-    return float(fn(s, P, ctx)[0])
+CONTEXT = rewards.RewardContext.build(P, NOMINAL_XY, 0.1)
+
+
+def term(name, s):
+    return float(rewards.TERMS[name](s, CONTEXT)[0])
 
 
 def test_every_weight_has_a_term_and_table_ii_weights():
@@ -139,7 +138,7 @@ def test_collision_counts_bodies_over_threshold():
 
 
 def test_total_is_clipped_weighted_sum():
-    fn = rewards.RewardFunction(RewardWeights(), P, 0.02, NOMINAL_XY, 0.1)
+    fn = rewards.RewardFunction(RewardWeights(), CONTEXT, 0.02)
     s = snapshot(command=[0.0, 0.0, 0.0])  # standing still at nominal: stand_still 0, tracking 1
     total, scaled = fn(s)
     expected = 0.02 * (1.0 * 1.0 + 0.5 * 1.0 + 0.5 * 1.0)
@@ -150,5 +149,5 @@ def test_total_is_clipped_weighted_sum():
 
 
 def test_zero_weight_disables_term():
-    fn = rewards.RewardFunction(RewardWeights(collision=0.0), P, 0.02, NOMINAL_XY, 0.1)
+    fn = rewards.RewardFunction(RewardWeights(collision=0.0), CONTEXT, 0.02)
     assert "collision" not in fn(snapshot())[1]

@@ -13,7 +13,7 @@ from forceloco.env.config import EnvConfig
 from forceloco.env.disturbances import Schedule, sample_force, sample_friction, sample_push
 from forceloco.env.observations import History, add_noise, noise_half_widths, policy_obs
 from forceloco.env.randomization import menagerie_envs, randomize
-from forceloco.env.rewards import RewardFunction, tracking_lin_vel
+from forceloco.env.rewards import RewardContext, RewardFunction, tracking_lin_vel
 from forceloco.env.rng import EnvRandom
 from forceloco.env.snapshot import Snapshot
 from forceloco.env.spatial import (
@@ -88,13 +88,10 @@ class Go1Env:
         self.dt = go1.CONTROL_DT
         self.max_steps = round(self.cfg.episode_s / self.dt)
         cmd, dist = self.cfg.commands, self.cfg.disturbances
-        self.rewards = RewardFunction(
-            self.cfg.rewards,
-            self.cfg.reward_params,
-            self.dt,
-            nominal_foot_xy(self.backend.model),
-            cmd.zero_threshold,
+        context = RewardContext.build(
+            self.cfg.reward_params, nominal_foot_xy(self.backend.model), cmd.zero_threshold
         )
+        self.rewards = RewardFunction(self.cfg.rewards, context, self.dt)
         self.curriculum = CommandCurriculum(cmd, self.max_steps)
         self._noise = noise_half_widths(self.cfg.noise)
         self._all = np.arange(n)
@@ -152,12 +149,12 @@ class Go1Env:
         diverged = self.backend.step(q_target, to_world(rot, self.force_base))
         self.episode_step += 1
 
-        snap = self._snapshot()
+        snap = self._snapshot(*self._advance_air_time())
         reward, terms = self.rewards(snap)
         for name, value in terms.items():
             self.episode_sums[name] += value
         # the curriculum reads the unweighted term, whatever its weight in the reward
-        self.tracking_sum += tracking_lin_vel(snap, self.cfg.reward_params, None)
+        self.tracking_sum += tracking_lin_vel(snap, self.rewards.context)
         base_force = self.backend.body_contact_force(self.backend.index.termination_bodies)
         terminated = (
             fallen(base_force, self.cfg.fall_contact_force)
@@ -307,20 +304,26 @@ class Go1Env:
         rot = quat_to_rotmat(qpos[:, 3:7])
         return rot, to_base(rot, qvel[:, :3]), qvel[:, 3:6].copy(), projected_gravity(rot)
 
-    def _snapshot(self) -> Snapshot:
-        b = self.backend
-        rot, lin_vel, ang_vel, gravity = self._base_kinematics()
-        joint_vel = b.joint_vel()
-        foot_rel = b.foot_pos()[:, :, :2] - b.qpos[:, None, :2]
-        foot_force = b.foot_contact_force()
-        contact = foot_force[:, :, 2] > self.cfg.reward_params.contact_threshold
-        # legged_gym's air-time bookkeeping: filtered contact, then count and clear
+    def _advance_air_time(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """legged_gym's air-time bookkeeping for this step: filtered contact, then count and
+        clear. Returns (contact, first_contact, touchdown_air_time), each (N, 4)."""
+        contact = self.backend.foot_contact_force()[:, :, 2] > self.cfg.reward_params.contact_threshold
         contact_filt = contact | self.last_contact
         first_contact = (self.air_time > 0.0) & contact_filt
         self.air_time += self.dt
         touchdown_air_time = self.air_time.copy()
         self.air_time *= ~contact_filt
         self.last_contact = contact
+        return contact, first_contact, touchdown_air_time
+
+    def _snapshot(
+        self, contact: np.ndarray, first_contact: np.ndarray, touchdown_air_time: np.ndarray
+    ) -> Snapshot:
+        """What the reward and termination terms read after this step (no side effects)."""
+        b = self.backend
+        rot, lin_vel, ang_vel, gravity = self._base_kinematics()
+        joint_vel = b.joint_vel()
+        foot_rel = b.foot_pos()[:, :, :2] - b.qpos[:, None, :2]
         return Snapshot(
             base_height=b.qpos[:, 2].copy(),
             base_lin_vel=lin_vel,
