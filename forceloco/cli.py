@@ -222,6 +222,7 @@ def leash(
     from forceloco.deploy.trials import leash_line, leash_trial, write_leash_report
     from forceloco.interaction.guidance import PAPER, GuidanceConfig
 
+    out.mkdir(parents=True, exist_ok=True)  # fails now, not after the trial
     runtime = _runtime(checkpoint, onnx)
     frames: list | None = [] if video else None
     guidance = PAPER if map == "paper" else GuidanceConfig()

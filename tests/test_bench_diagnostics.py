@@ -1,12 +1,15 @@
-"""The training diagnostics: time to walk (train for wall minutes, check along the way) and
-the KL attribution of one PPO update."""
+"""The training diagnostics: time to walk (train for wall minutes, check along the way), the
+KL attribution of one PPO update, and the soak benchmarks (shortened)."""
 
 import json
+from pathlib import Path
 
 import pytest
 
 from forceloco.bench import kl, time_to_walk
 from forceloco.train import checkpoint
+
+CHECKPOINT = Path(__file__).resolve().parents[1] / "checkpoints" / "ours"
 
 
 def test_time_to_walk_trains_for_its_minutes_and_checks_each_saved_checkpoint(tmp_path):
@@ -48,3 +51,14 @@ def test_kl_attribution_steps_one_group_at_a_time(tmp_path):
     assert rows["all"]["kl_after"] > 0.0 and rows["actor"]["kl_after"] > 0.0
     before = checkpoint.load(ckpt)
     assert before["iteration"] == 2  # the measured runner is a copy: the run is unchanged
+
+
+def test_soak_benchmarks_count_slow_ticks_nan_leaks_and_divergences(tmp_path):
+    from forceloco.bench import soak
+    from forceloco.deploy.export import runtime_for
+
+    loop = soak.closed_loop(runtime_for(checkpoint.resolve(CHECKPOINT)), minutes=0.02)  # 60 ticks
+    assert loop["ticks"] == 60 and 0 < loop["tick_ms_p50"] <= loop["tick_ms_p99"] <= loop["tick_ms_max"]
+    env = soak.env_soak(env_steps=2_000, num_envs=16)
+    assert env["env_steps"] == 2_000 - 2_000 % 16 and env["non_finite_observation_values"] == 0
+    assert env["diverged_resets"] >= 0 and env["force_max_n"] == 140.0

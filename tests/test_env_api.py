@@ -291,3 +291,11 @@ def test_reversals_reach_the_env_schedule():
     assert moved.any()
     ratio = after[moved, 2] / before[moved, 2]
     assert np.all((ratio <= -0.5) & (ratio >= -1.0))  # every resample reversed the command
+
+
+def test_absurd_finite_actions_are_clipped_before_they_reach_the_observation(eval_env_factory):
+    env = eval_env_factory(2)
+    env.reset()
+    obs, _, _, _ = env.step(np.full((2, 12), 1e300))
+    assert all(np.isfinite(v).all() for v in obs.values())
+    assert obs["policy"][:, layout.POLICY.slice("last_action")].max() == 100.0

@@ -11,7 +11,7 @@ import tyro
 
 def bench(
     target: Annotated[
-        Literal["env", "learn", "train", "precision", "deploy", "time-to-walk", "kl"],
+        Literal["env", "learn", "train", "precision", "deploy", "time-to-walk", "kl", "soak"],
         tyro.conf.arg(help="what to benchmark"),
     ],
     /,
@@ -25,6 +25,7 @@ def bench(
     seed: int = 7,
     out: Path = Path("logs/time_to_walk"),
     label: str = "",
+    env_steps: int = 10_000_000,
     run: Path | None = None,
     json: Path | None = None,
 ) -> None:
@@ -35,14 +36,16 @@ def bench(
             (rollout + update samples/s and their split), precision (fp32 vs bf16 loss curves),
             deploy (single-tick latency), time-to-walk (train the cpu preset for --minutes,
             then `forceloco check` every checkpoint saved along the way), kl (which
-            parameter group's update makes the KL, from a training checkpoint).
+            parameter group's update makes the KL, from a training checkpoint), soak (the runtime
+            in a real-time closed loop, then the env under forces up to 140 N).
         envs: parallel environments (default: env 1024, learn 4096, train 1024, precision 256).
         steps: env: timed control steps (200); learn: steps per env in the batch (24).
         iterations: train: timed iterations; precision: iterations per run.
         nthread: env: physics threads (0 = all CPUs).
         checkpoint: deploy: the checkpoint whose exported graph is timed; kl: a run folder's
             model_<iter>.pt (with optimizer state).
-        minutes: time-to-walk: wall minutes of training.
+        minutes: time-to-walk: wall minutes of training; soak: minutes of the real-time loop.
+        env_steps: soak: robot-steps of the env soak (forces up to 140 N).
         every: time-to-walk: minutes between checked checkpoints.
         seed: time-to-walk: training seed.
         out: time-to-walk: run folder of the training.
@@ -51,7 +54,13 @@ def bench(
             training wall time) instead of training.
         json: write the figures here.
     """
-    if target == "kl":
+    if json is not None and not json.parent.is_dir():
+        raise FileNotFoundError(f"--json {json}: folder {json.parent} does not exist")
+    if target == "soak":
+        from forceloco.bench import soak
+
+        soak.run(checkpoint, minutes, env_steps, json)
+    elif target == "kl":
         from forceloco.bench import kl
 
         kl.run(checkpoint, json_path=json)

@@ -41,6 +41,8 @@ def _finite(name: str, value) -> np.ndarray:
     return value
 
 
+ACTION_CLIP = 100.0  # |a| bound, legged_gym's clip_actions
+
 #: per-env arrays the env carries from step to step (saved and restored with `state_dict`)
 STATE_ARRAYS = (
     "actions",
@@ -296,7 +298,9 @@ class Go1Env:
                 f"actions contain NaN or inf in {bad.sum()} envs (first: env {np.flatnonzero(bad)[0]});"
                 " check the policy's outputs"
             )
-        return actions.astype(np.float64, copy=False)
+        # legged_gym's clip_actions: a finite but absurd action (1e300) must not overflow the
+        # float32 observation of a_{t−1}; ±100 is far beyond any trained policy's output
+        return np.clip(actions.astype(np.float64, copy=False), -ACTION_CLIP, ACTION_CLIP)
 
     def _base_kinematics(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(rotation (N,3,3), base lin vel, base ang vel, projected gravity), base frame."""
