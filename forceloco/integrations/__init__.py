@@ -1,0 +1,1 @@
+"""Adapters that let other training stacks drive forceloco's env."""
