@@ -47,6 +47,13 @@ def test_evaluate_all_writes_every_file(smoke_checkpoints, tmp_path):
     assert "Table IV" in report and "paper" in report and "2 (paper: 4096)" in report
     summary = json.loads((out / "metrics.json").read_text())
     assert "reduction_vel_vs_dr" in summary["tracking"]["ours"]
+    headline = json.loads((out / "summary.json").read_text())
+    assert headline["robots"] == {"sweep": 2, "survival": 2}
+    ours, dr = headline["variants"]["ours"], headline["variants"]["dr"]
+    assert set(ours["survival"]) == {"x", "y", "z", "mean"} and 0.0 <= ours["survival"]["mean"] <= 1.0
+    assert ours["samples"] == 16 * 8 * 3 and {"E_vel", "E_ori"} <= set(dr)
+    assert headline["reductions"]["vs_dr"]["E_vel"] == pytest.approx(1 - ours["E_vel"] / dr["E_vel"])
+    assert "Wilson" in report
 
     # --resume keeps finished protocols (their files are not rewritten)
     stamp = (out / "force.json").stat().st_mtime_ns

@@ -34,3 +34,12 @@ def test_pooled_score_and_reduction():
     assert metrics.pooled_score([a, b]) == pytest.approx(np.sqrt((4 * 1 + 4 * 4) / 8))
     assert metrics.relative_reduction(0.8, 1.0) == pytest.approx(0.2)
     assert metrics.survival_rate(np.array([True, False, False, False])) == 0.75
+
+
+def test_wilson_interval_hand_computed():
+    low, high = metrics.wilson_interval(8, 10)  # p = 0.8, n = 10, z = 1.96
+    assert low == pytest.approx(0.4902, abs=1e-4) and high == pytest.approx(0.9433, abs=1e-4)
+    assert metrics.wilson_interval(10, 10)[1] == pytest.approx(1.0)
+    assert metrics.wilson_interval(0, 10)[0] == pytest.approx(0.0)
+    with pytest.raises(ValueError):
+        metrics.wilson_interval(0, 0)

@@ -103,6 +103,33 @@ def write_outputs(results: dict, checkpoints: dict[str, Path], settings: protoco
     runs = {m: f for m, p in checkpoints.items() if (f := _run_folder(p)) is not None}
     if runs:
         figures.training_curves(runs, out / "fig7_training.png", "training curves")
+    _write_json(out / "summary.json", comparison_summary(results, checkpoints, settings))
     budget = {m: _budget(p) for m, p in checkpoints.items()}
     text = report.render(results, budget, {**dataclasses.asdict(settings), "out": str(out)})
     (out / "report.md").write_text(text)
+
+
+def comparison_summary(results: dict, checkpoints: dict[str, Path], settings: protocols.Settings) -> dict:
+    """The headline figures per variant (survival as fractions 0–1, pooled E_vel and E_ori of
+    the Q2 sweep, training samples) and Ours' relative reductions against DR and IA."""
+    variants: dict[str, dict] = {}
+    for method, path in checkpoints.items():
+        entry: dict = {"samples": checkpoint.samples(checkpoint.load(path))}
+        if "survival" in results:
+            rates = results["survival"]["summary"][method]
+            entry["survival"] = {k: rates[k] for k in ("x", "y", "z", "mean")}
+            entry["survival_ci95"] = rates.get("ci95")
+        if "tracking" in results:
+            tracking = results["tracking"]["summary"][method]
+            entry.update(E_vel=tracking["e_vel"], E_ori=tracking["e_ori"])
+        variants[method] = entry
+    reductions = {}
+    ours = variants.get("ours", {})
+    for base in ("dr", "ia"):
+        if "E_vel" in ours and "E_vel" in variants.get(base, {}):
+            reductions[f"vs_{base}"] = {k: 1.0 - ours[k] / variants[base][k] for k in ("E_vel", "E_ori")}
+    return {
+        "robots": {"sweep": settings.robots, "survival": settings.survival_robots},
+        "variants": variants,
+        "reductions": reductions,
+    }

@@ -52,3 +52,14 @@ def relative_reduction(ours: float, base: float) -> float:
 def survival_rate(fell: np.ndarray) -> float:
     """Share of robots (N,) that completed the rollout without a fall or overturn."""
     return float(1.0 - np.mean(fell))
+
+
+def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float, float]:
+    """Wilson score interval (95 % at z = 1.96) of a success rate, as fractions 0–1."""
+    if trials <= 0:
+        raise ValueError(f"a rate needs at least one trial, got {trials}")
+    p = successes / trials
+    denom = 1.0 + z**2 / trials
+    centre = (p + z**2 / (2 * trials)) / denom
+    half = z * np.sqrt(p * (1 - p) / trials + z**2 / (4 * trials**2)) / denom
+    return float(centre - half), float(centre + half)

@@ -154,9 +154,13 @@ def survival(controllers: dict[str, Controller], s: Settings) -> dict:
         res = rollout.run(env, ctl, _steps(s.seconds), len(SURVIVAL), progress=s.progress)
         rates = {axis: metrics.survival_rate(res.fell[c]) for c, (axis, _) in enumerate(SURVIVAL)}
         rates["mean"] = float(np.mean(list(rates.values())))
+        rates["ci95"] = {
+            axis: metrics.wilson_interval(int((~res.fell[c]).sum()), r)
+            for c, (axis, _) in enumerate(SURVIVAL)
+        }
         summary[method] = rates
-        for axis, rate in rates.items():
-            rows.append(_row("survival", method, axis, "survival", rate, 0.0))
+        for axis, _ in [*SURVIVAL, ("mean", None)]:
+            rows.append(_row("survival", method, axis, "survival", rates[axis], 0.0))
     return {"rows": rows, "summary": summary, "series": {}}
 
 

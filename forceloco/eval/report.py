@@ -55,8 +55,18 @@ def _survival(r: dict) -> list[str]:
     for m, s in r["summary"].items():
         p = paper.SURVIVAL.get(m)
         ref = " / ".join(_pct(p[a]) for a in "xyz") if p else "–"
-        rows.append([m, _pct(s["x"]), _pct(s["y"]), _pct(s["z"]), _pct(s["mean"]), ref])
-    note = f"Paper means: Ours {_pct(paper.SURVIVAL_MEAN['ours'])}, DR {_pct(paper.SURVIVAL_MEAN['dr'])}."
+        ci = s.get("ci95", {})
+
+        def cell(axis: str, s=s, ci=ci) -> str:
+            if axis not in ci:
+                return _pct(s[axis])
+            return f"{_pct(s[axis])} [{_pct(ci[axis][0])}, {_pct(ci[axis][1])}]"
+
+        rows.append([m, cell("x"), cell("y"), cell("z"), _pct(s["mean"]), ref])
+    note = (
+        f"Paper means: Ours {_pct(paper.SURVIVAL_MEAN['ours'])}, DR {_pct(paper.SURVIVAL_MEAN['dr'])}. "
+        "Brackets: 95 % Wilson intervals."
+    )
     header = ["method", "80 N x", "60 N y", "80 N z", "mean", "paper x / y / z"]
     return _table("Survival (Table IV)", header, rows, note)
 
