@@ -1,0 +1,78 @@
+"""How stable is a run's end? `forceloco check` and Table IV survival for the last K saved
+checkpoints of a run folder, written as JSON and a Markdown table beside the shipped one.
+
+python scripts/checkpoint_spread.py logs/ours_cpu_s1 checkpoints/ours/spread --last 5 [--survival-robots 1024]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from forceloco.eval import protocols
+from forceloco.eval.check import check
+from forceloco.eval.controller import Controller
+from forceloco.train import checkpoint
+
+
+def spread(run: Path, last: int, survival_robots: int) -> list[dict]:
+    rows = []
+    for path in checkpoint.all_checkpoints(run)[-last:]:
+        figures = check(path, progress=False)
+        controller = Controller.load(path)
+        settings = protocols.Settings(survival_robots=survival_robots, progress=False)
+        rates = protocols.survival({controller.variant: controller}, settings)["summary"][controller.variant]
+        rmse = figures["force"]["force_rmse_n"]
+        rows.append(
+            {
+                "iteration": checkpoint.load(path)["iteration"],
+                "E_vel": figures["walking"]["e_vel"],
+                "falls": figures["walking"]["falls"],
+                "force_rmse_worst": max(rmse.values()) if rmse else None,
+                "survival": {k: rates[k] for k in ("x", "y", "z", "mean")},
+            }
+        )
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("run", type=Path)
+    parser.add_argument("out", type=Path)
+    parser.add_argument("--last", type=int, default=5)
+    parser.add_argument("--survival-robots", type=int, default=1024)
+    args = parser.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    rows = spread(args.run, args.last, args.survival_robots)
+    summary = {
+        key: {"min": float(np.min(v)), "max": float(np.max(v))}
+        for key, v in (
+            ("E_vel", [r["E_vel"] for r in rows]),
+            ("force_rmse_worst", [r["force_rmse_worst"] for r in rows if r["force_rmse_worst"] is not None]),
+            ("survival_mean", [r["survival"]["mean"] for r in rows]),
+        )
+        if v
+    }
+    data = {"run": str(args.run), "survival_robots": args.survival_robots, "rows": rows, "spread": summary}
+    (args.out / "spread.json").write_text(json.dumps(data, indent=2) + "\n")
+    lines = [
+        "| iteration | E_vel | falls | worst ±30 N RMSE (N) | survival x / y / z | mean |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        s = r["survival"]
+        lines.append(
+            f"| {r['iteration']} | {r['E_vel']:.3f} | {r['falls']} | {r['force_rmse_worst']:.2f} | "
+            f"{100 * s['x']:.1f} / {100 * s['y']:.1f} / {100 * s['z']:.1f} % | {100 * s['mean']:.1f} % |"
+        )
+    (args.out / "spread.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
