@@ -112,3 +112,13 @@ def test_a_resumed_run_repeats_the_uninterrupted_one_bit_for_bit(tmp_path):
     a, b = checkpoint.load(tmp_path / "whole"), checkpoint.load(tmp_path / "cut")
     for name, value in a["model"].items():
         assert (value == b["model"][name]).all(), name
+
+
+def test_a_checkpoint_without_env_state_resumes_from_fresh_episodes(smoke_run):
+    path = checkpoint.latest(smoke_run)
+    ckpt = checkpoint.load(path)
+    ckpt.pop("env_state")
+    checkpoint.write(path, ckpt)
+    with pytest.warns(UserWarning, match="fresh episodes"):
+        resume(smoke_run, iterations=5, progress=False)
+    assert checkpoint.load(smoke_run)["iteration"] == 5

@@ -110,6 +110,15 @@ class Runner:
         self.warm_start(ckpt)
         torch.set_rng_state(ckpt["rng"]["torch"])
         self.ppo.generator.set_state(ckpt["rng"]["ppo"])
+        if ckpt.get("env_state") is None:  # written before checkpoints held the robots' state
+            warnings.warn(
+                "the checkpoint holds no env state: the robots restart from fresh episodes, so the "
+                "resumed run will not repeat an uninterrupted one exactly",
+                stacklevel=2,
+            )
+            self.env.random.set_state(ckpt["rng"]["env"])
+            self.obs = self.env.reset()
+            return
         self.obs = self.env.load_state_dict(ckpt["env_state"])
         self._returns[:] = ckpt["episode_progress"]["returns"]
         self._lengths[:] = ckpt["episode_progress"]["lengths"]
