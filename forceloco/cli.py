@@ -9,11 +9,8 @@ from typing import Annotated, Literal
 import tyro
 
 from forceloco.bench.command import bench
-from forceloco.config import ConfigError
-from forceloco.deploy.go1_adapter import SDKMissingError
-from forceloco.render import RenderError
+from forceloco.errors import ForcelocoError, MissingFileError, UsageError
 from forceloco.render.play import play
-from forceloco.train.checkpoint import CheckpointError
 from forceloco.train.config import Preset, Variant
 
 
@@ -55,7 +52,7 @@ def train(
     from forceloco.train.runner import train as train_run
 
     if resume is not None and init_from is not None:
-        raise ValueError("--resume continues a run, --init-from starts a new one: pass one of them")
+        raise UsageError("--resume continues a run, --init-from starts a new one: pass one of them")
     if resume is not None:
         last = resume_run(existing_run(log_root, resume), iterations, progress, parse_assignments(env))
     else:
@@ -101,7 +98,7 @@ def check(
     from forceloco.eval.check import check as run
 
     if json is not None and not json.parent.is_dir():
-        raise FileNotFoundError(f"--json {json}: folder {json.parent} does not exist")
+        raise MissingFileError(f"--json {json}: folder {json.parent} does not exist")
     result = run(
         checkpoint,
         robots,
@@ -271,14 +268,14 @@ def deploy(
 
     runtime = Runtime.load(onnx)
     if payload < 0:
-        raise ValueError(f"--payload is a mass in kg and must be ≥ 0, got {payload}")
+        raise UsageError(f"--payload is a mass in kg and must be ≥ 0, got {payload}")
     if json is not None and not json.parent.is_dir():
-        raise FileNotFoundError(f"--json {json}: folder {json.parent} does not exist")
+        raise MissingFileError(f"--json {json}: folder {json.parent} does not exist")
     if sim:
         from forceloco.deploy.trials import sim_to_sim, sim_to_sim_table
 
         if (command is None) == (leash is None):
-            raise ValueError("give either --command VX VY WZ or --leash PATH")
+            raise UsageError("give either --command VX VY WZ or --leash PATH")
         figures = sim_to_sim(runtime, seconds, None if command is None else list(command), leash, payload)
         print(sim_to_sim_table(figures))
         if json is not None:
@@ -288,7 +285,7 @@ def deploy(
             print(f"wrote {json}")
         return
     if leash is not None or payload:
-        raise ValueError("--leash and --payload are simulation scenarios; add --sim")
+        raise UsageError("--leash and --payload are simulation scenarios; add --sim")
     import numpy as np
 
     from forceloco.deploy.go1_adapter import AdapterConfig, CommandLog, Go1Adapter
@@ -334,7 +331,7 @@ def viewer(
     from forceloco.render.viewer import run_viewer
 
     if seconds is not None and seconds <= 0:
-        raise ValueError(f"--seconds must be > 0, got {seconds}")
+        raise UsageError(f"--seconds must be > 0, got {seconds}")
     run_viewer(_runtime(checkpoint, onnx), leash=leash, seconds=seconds, screenshot=screenshot)
 
 
@@ -363,15 +360,7 @@ def main(argv: list[str] | None = None) -> None:
     except KeyboardInterrupt:
         print("forceloco: interrupted", file=sys.stderr)
         raise SystemExit(130) from None
-    except (
-        ValueError,
-        ConfigError,
-        CheckpointError,
-        FileNotFoundError,
-        FileExistsError,
-        RenderError,
-        SDKMissingError,
-    ) as err:
+    except ForcelocoError as err:
         print(f"forceloco: error: {err}", file=sys.stderr)
         raise SystemExit(2) from None
 

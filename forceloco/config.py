@@ -11,10 +11,12 @@ import types
 import typing
 from typing import Any, TypeVar
 
+from forceloco.errors import UsageError
+
 C = TypeVar("C")
 
 
-class ConfigError(ValueError):
+class ConfigError(UsageError):
     """An override names a field that does not exist or gives it a value of the wrong kind."""
 
 
@@ -144,6 +146,6 @@ def to_dict(config: Any) -> dict[str, Any]:
 
 
 def require(condition: bool, message: str) -> None:
-    """Range check for a config's __post_init__: raise ValueError(message) unless `condition`."""
+    """Range check for a config's __post_init__: raise UsageError(message) unless `condition`."""
     if not condition:
-        raise ValueError(message)
+        raise UsageError(message)

@@ -8,6 +8,7 @@ import pytest
 
 from forceloco.bench import kl, time_to_walk
 from forceloco.train import checkpoint
+from forceloco.train.run_folder import RunFolderError
 
 CHECKPOINT = Path(__file__).resolve().parents[1] / "checkpoints" / "ours"
 
@@ -35,7 +36,7 @@ def test_time_to_walk_trains_for_its_minutes_and_checks_each_saved_checkpoint(tm
     picked = time_to_walk.from_run(tmp_path / "run", minutes=0.15, every=0.05)
     walls = [checkpoint.load(p["checkpoint"])["wall_s"] / 60 for p in picked]
     assert all(w <= 0.05 * (i + 1) + 1e-9 for i, w in enumerate(walls))
-    with pytest.raises(FileExistsError):
+    with pytest.raises(RunFolderError, match="already holds checkpoints"):
         time_to_walk.train_for(0.01, 0.01, tmp_path / "run", "smoke", 7)
 
 

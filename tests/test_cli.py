@@ -43,3 +43,17 @@ def test_bench_env_writes_both_rates(tmp_path):
         result["env_steps_per_s"] / result["raw_batch_steps_per_s"]
     )
     assert result["machine"]["cpus"] >= 1
+
+
+def test_only_the_projects_errors_become_one_line_messages(monkeypatch, capsys):
+    import forceloco.cli as cli_module
+
+    def broken() -> None:
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setitem(cli_module.COMMANDS, "check", broken)
+    with pytest.raises(ZeroDivisionError):  # an internal bug keeps its traceback
+        cli_module.main(["check"])
+    with pytest.raises(SystemExit) as stop:
+        cli_module.main(["play", "--seconds", "0", "--png", "x.png"])
+    assert stop.value.code == 2 and "--seconds must cover" in capsys.readouterr().err

@@ -8,6 +8,7 @@ import torch
 from forceloco.eval.controller import Controller
 from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
+from forceloco.train.run_folder import RunFolderError
 from forceloco.train.runner import resume, train
 
 
@@ -42,7 +43,7 @@ def test_resume_continues_counters_and_state(ours_run):
 
 
 def test_refuses_to_overwrite_a_run(ours_run):
-    with pytest.raises(FileExistsError, match="--resume"):
+    with pytest.raises(RunFolderError, match="--resume"):
         train(preset_config("smoke"), ours_run, progress=False)
 
 

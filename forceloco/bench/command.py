@@ -8,6 +8,8 @@ from typing import Annotated, Literal
 
 import tyro
 
+from forceloco.errors import MissingFileError
+
 
 def bench(
     target: Annotated[
@@ -55,7 +57,7 @@ def bench(
         json: write the figures here.
     """
     if json is not None and not json.parent.is_dir():
-        raise FileNotFoundError(f"--json {json}: folder {json.parent} does not exist")
+        raise MissingFileError(f"--json {json}: folder {json.parent} does not exist")
     if target == "soak":
         from forceloco.bench import soak
 

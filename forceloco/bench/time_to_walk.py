@@ -11,8 +11,10 @@ import time
 from pathlib import Path
 
 from forceloco.bench.common import machine
+from forceloco.errors import UsageError
 from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
+from forceloco.train.run_folder import RunFolderError
 from forceloco.train.runner import Runner
 
 
@@ -23,7 +25,7 @@ def train_for(minutes: float, every: float, run_dir: Path, preset: str, seed: in
     start = time.perf_counter()
     cfg = preset_config(preset, seed=seed, iterations=10**9, save_interval=10**9)
     if run_dir.exists() and any(run_dir.glob("model_*.pt")):
-        raise FileExistsError(f"{run_dir} already holds checkpoints; remove it or pass another --out")
+        raise RunFolderError(f"{run_dir} already holds checkpoints; remove it or pass another --out")
     runner = Runner(cfg, run_dir)
     logger = runner.open_logger()
     saved, mark = [], every
@@ -65,7 +67,7 @@ def from_run(run_dir: Path, minutes: float, every: float) -> list[dict]:
             picked.append(before[-1])
         mark += every
     if not picked:
-        raise ValueError(f"{run_dir} has no checkpoint within its first {every:g} minutes")
+        raise UsageError(f"{run_dir} has no checkpoint within its first {every:g} minutes")
     return picked
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 from forceloco.env import layout
+from forceloco.errors import UsageError
 from forceloco.interaction.leash import DEAD_ZONE, GAINS
 from forceloco.robot import go1
 
@@ -19,7 +20,7 @@ LAYOUT_FILE = "layout.json"
 CHECKED = ("format", "obs", "history", "outputs", "joint_order", "q_nominal", "action_scale", "control_dt")
 
 
-class LayoutError(ValueError):
+class LayoutError(UsageError):
     """A model's layout JSON does not match what this runtime feeds it."""
 
 

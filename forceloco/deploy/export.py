@@ -18,6 +18,7 @@ from torch import nn
 
 from forceloco.deploy.contract import LAYOUT_FILE, MODEL_FILE, deploy_layout
 from forceloco.env import layout
+from forceloco.errors import UsageError
 from forceloco.interaction.leash import trained_limits
 from forceloco.nets.actor_critic import ActorCritic
 from forceloco.train import checkpoint
@@ -26,7 +27,7 @@ from forceloco.train.config import config_from_dict
 OPSET = 17
 
 
-class ExportError(ValueError):
+class ExportError(UsageError):
     """The checkpoint cannot be deployed (e.g. the Oracle needs simulator-only inputs)."""
 
 
@@ -115,7 +116,7 @@ def runtime_for(checkpoint: Path | None = None, onnx: Path | None = None):
     from forceloco.deploy.runtime import Runtime
 
     if (checkpoint is None) == (onnx is None):
-        raise ValueError("give exactly one of --checkpoint PATH or --onnx DIR")
+        raise UsageError("give exactly one of --checkpoint PATH or --onnx DIR")
     if onnx is not None:
         return Runtime.load(onnx)
     module, spec = load_module(checkpoint)

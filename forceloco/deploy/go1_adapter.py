@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from forceloco.deploy.runtime import InputError, Reading, Runtime, reading_gravity
+from forceloco.errors import ForcelocoError
 from forceloco.robot import go1
 
 LOWLEVEL = 0xFF
@@ -188,7 +189,7 @@ class CommandLog:
         return Path(path)
 
 
-class SDKMissingError(ImportError):
+class SDKMissingError(ForcelocoError, ImportError):
     """unitree-legged-sdk is not installed."""
 
 

@@ -19,13 +19,14 @@ from forceloco.deploy.contract import LAYOUT_FILE, MODEL_FILE, LayoutError, chec
 from forceloco.env import layout
 from forceloco.env.observations import History, policy_obs
 from forceloco.env.spatial import projected_gravity_quat
+from forceloco.errors import MissingFileError, UsageError
 from forceloco.robot import go1
 
 #: largest change of a joint target per 50 Hz tick, rad (25 rad/s: beyond any gait's joint speed)
 MAX_TARGET_STEP = 0.5
 
 
-class InputError(ValueError):
+class InputError(UsageError):
     """A sensor reading or command has the wrong shape or is not finite."""
 
 
@@ -118,7 +119,7 @@ class Runtime:
         folder = Path(folder)
         for name in (MODEL_FILE, LAYOUT_FILE):
             if not (folder / name).is_file():
-                raise FileNotFoundError(
+                raise MissingFileError(
                     f"{folder / name} not found; export a checkpoint first: "
                     f"forceloco export --checkpoint PATH --out {folder}"
                 )

@@ -16,6 +16,7 @@ from forceloco.deploy.runtime import Reading, Runtime
 from forceloco.env.config import EnvConfig
 from forceloco.env.spatial import projected_gravity, quat_to_rotmat, to_base, yaw
 from forceloco.env.terminations import overturned
+from forceloco.errors import UsageError
 from forceloco.interaction.guidance import Guidance, GuidanceConfig
 from forceloco.interaction.tether import HandlePath, Tether
 from forceloco.robot import go1
@@ -40,7 +41,7 @@ class SimGo1:
         """`visual`: keep the meshes (for the interactive viewer; they do not collide)."""
         substeps = go1.CONTROL_DT / timestep
         if abs(substeps - round(substeps)) > 1e-9:
-            raise ValueError(f"the physics step {timestep} s must divide the 0.02 s control step")
+            raise UsageError(f"the physics step {timestep} s must divide the 0.02 s control step")
         spec = build_spec(visual=visual, contacts=contacts, timestep=timestep)
         if payload_kg > 0:
             add_payload(spec, payload_kg)
@@ -127,14 +128,14 @@ def simulate(
     command (3), force_true (3, N base: tether pull plus payload weight), force_est (3),
     velocity_est (3), handle (3) when leashed, and `fell` (bool, first overturn time)."""
     if (command is None) == (leash is None):
-        raise ValueError("give either a fixed command or a leash")
+        raise UsageError("give either a fixed command or a leash")
     sim.reset()
     runtime.reset()
     if leash is not None:
         leash.origin = sim.data.qpos[:2].copy()
     steps = round(seconds / go1.CONTROL_DT)
     if steps < 1:
-        raise ValueError(f"seconds must cover at least one {go1.CONTROL_DT} s tick, got {seconds}")
+        raise UsageError(f"seconds must cover at least one {go1.CONTROL_DT} s tick, got {seconds}")
     log: dict[str, list] = {}
     cmd = np.zeros(3) if command is None else np.asarray(command, dtype=float)
     estimate = np.zeros(3)

@@ -10,6 +10,7 @@ import numpy as np
 
 from forceloco.deploy.runtime import Runtime
 from forceloco.deploy.single_robot import Leash, SimGo1, simulate
+from forceloco.errors import UsageError
 from forceloco.eval import metrics
 from forceloco.interaction.guidance import GuidanceConfig
 from forceloco.interaction.heading import THRESHOLD, heading_reference
@@ -36,7 +37,7 @@ def summarize(result: dict[str, np.ndarray]) -> dict[str, float | bool]:
     after = result["t"] >= SETTLE_S
     seconds = float(result["t"][-1] + go1.CONTROL_DT)
     if not after.any():
-        raise ValueError(
+        raise UsageError(
             f"the run ended at {seconds:.2f} s, before the {SETTLE_S:g} s that metrics skip; "
             "give --seconds above that" + (" (the robot fell)" if result["fell"] else "")
         )
@@ -111,7 +112,7 @@ def leash_trial(
     """Leash guidance along a scripted handle path (`guidance`: the layer's settings, default
     on; `PAPER` for eq. (9) alone); adds handle_path, stops, headings (unwrapped)."""
     if not runtime.estimates:
-        raise ValueError(
+        raise UsageError(
             f"leash guidance needs a force estimate; the {runtime.spec['variant']!r} model has none"
         )
     sim = SimGo1(contacts, timestep, payload_kg)

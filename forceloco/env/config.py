@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from forceloco.config import require
+from forceloco.errors import UsageError
 from forceloco.robot import go1
 
 Mode = Literal["train", "eval"]
@@ -184,4 +185,4 @@ def config_for_mode(mode: Mode) -> EnvConfig:
         return EnvConfig()
     if mode == "eval":
         return eval_config()
-    raise ValueError(f"unknown env mode {mode!r}; use 'train' or 'eval'")
+    raise UsageError(f"unknown env mode {mode!r}; use 'train' or 'eval'")

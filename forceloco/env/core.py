@@ -26,6 +26,7 @@ from forceloco.env.spatial import (
     yaw_quat,
 )
 from forceloco.env.terminations import fallen, overturned, timed_out
+from forceloco.errors import UsageError
 from forceloco.robot import go1
 from forceloco.robot.model import nominal_foot_xy
 from forceloco.sim.backend import PhysicsBackend
@@ -37,7 +38,7 @@ Obs = dict[str, np.ndarray]
 def _finite(name: str, value) -> np.ndarray:
     value = np.asarray(value, dtype=float)
     if not np.isfinite(value).all():
-        raise ValueError(f"{name} must be finite, got {value}")
+        raise UsageError(f"{name} must be finite, got {value}")
     return value
 
 
@@ -77,14 +78,14 @@ class Go1Env:
         robot_keys: np.ndarray | None = None,
     ):
         if num_envs < 1:
-            raise ValueError(f"num_envs must be at least 1, got {num_envs}")
+            raise UsageError(f"num_envs must be at least 1, got {num_envs}")
         self.cfg = config if config is not None else EnvConfig()
         self.num_envs = n = num_envs
         # per-env random streams: env i draws from (seed, robot_keys[i]) only, so a robot's
         # randomness does not depend on the batch around it (sweeps share keys across conditions)
         keys = np.arange(n) if robot_keys is None else np.asarray(robot_keys)
         if keys.shape != (n,):
-            raise ValueError(f"robot_keys must have shape ({n},), got {keys.shape}")
+            raise UsageError(f"robot_keys must have shape ({n},), got {keys.shape}")
         self.random = EnvRandom(seed, keys)
         self.backend = backend if backend is not None else MujocoBatchBackend(n, self.cfg.nthread)
         self.dt = go1.CONTROL_DT
@@ -204,7 +205,7 @@ class Go1Env:
         """Continue from `state_dict()` of an env with the same config and size; returns the
         observation the next action is chosen from."""
         if state["num_envs"] != self.num_envs:
-            raise ValueError(f"the saved env state has {state['num_envs']} envs, this env {self.num_envs}")
+            raise UsageError(f"the saved env state has {state['num_envs']} envs, this env {self.num_envs}")
         for name in STATE_ARRAYS:
             getattr(self, name)[...] = state["arrays"][name]
         for name, value in state["episode_sums"].items():
@@ -245,7 +246,7 @@ class Go1Env:
         ids = self._ids(ids)
         mu = np.broadcast_to(np.asarray(mu, dtype=float), ids.shape)
         if not np.all(mu > 0.0) or not np.isfinite(mu).all():
-            raise ValueError(f"friction must be a positive, finite coefficient, got {mu}")
+            raise UsageError(f"friction must be a positive, finite coefficient, got {mu}")
         self.backend.set_friction(ids, mu)
         self.friction_pinned[ids] = True
 
@@ -254,7 +255,7 @@ class Go1Env:
         ids = self._ids(ids)
         seconds = np.asarray(seconds, dtype=float)
         if np.isnan(seconds).any() or (seconds <= 0.0).any():
-            raise ValueError(f"push interval must be > 0 s (np.inf disables pushes), got {seconds}")
+            raise UsageError(f"push interval must be > 0 s (np.inf disables pushes), got {seconds}")
         self._push_timer.set_period(ids, seconds / self.dt)
 
     def applied_force(self) -> np.ndarray:
@@ -282,19 +283,19 @@ class Go1Env:
             return self._all
         ids = np.unique(np.asarray(ids, dtype=np.int64))
         if ids.size and (ids[0] < 0 or ids[-1] >= self.num_envs):
-            raise ValueError(f"env ids must lie in [0, {self.num_envs}), got {ids[0]}…{ids[-1]}")
+            raise UsageError(f"env ids must lie in [0, {self.num_envs}), got {ids[0]}…{ids[-1]}")
         return ids
 
     def _check_actions(self, actions: np.ndarray) -> np.ndarray:
         actions = np.asarray(actions)
         expected = (self.num_envs, go1.NUM_JOINTS)
         if actions.shape != expected:
-            raise ValueError(f"actions must have shape {expected} (envs, joints), got {actions.shape}")
+            raise UsageError(f"actions must have shape {expected} (envs, joints), got {actions.shape}")
         if not np.issubdtype(actions.dtype, np.floating):
-            raise ValueError(f"actions must be a float array, got dtype {actions.dtype}")
+            raise UsageError(f"actions must be a float array, got dtype {actions.dtype}")
         bad = ~np.isfinite(actions).all(axis=1)
         if bad.any():
-            raise ValueError(
+            raise UsageError(
                 f"actions contain NaN or inf in {bad.sum()} envs (first: env {np.flatnonzero(bad)[0]});"
                 " check the policy's outputs"
             )

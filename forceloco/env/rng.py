@@ -12,6 +12,8 @@ from typing import Protocol
 
 import numpy as np
 
+from forceloco.errors import UsageError
+
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
 _M2 = np.uint64(0x94D049BB133111EB)
@@ -74,7 +76,7 @@ class EnvRandomView:
     def _shape(self, size) -> tuple[int, ...]:
         shape = (size,) if isinstance(size, int | np.integer) else tuple(size)
         if shape[0] != len(self.ids):
-            raise ValueError(f"draw of shape {shape} for {len(self.ids)} envs")
+            raise UsageError(f"draw of shape {shape} for {len(self.ids)} envs")
         return shape
 
     def random(self, size) -> np.ndarray:

@@ -10,6 +10,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from forceloco.errors import UsageError
 from forceloco.eval import figures, protocols, report
 from forceloco.eval.controller import Controller
 from forceloco.nets.context import VARIANTS
@@ -23,10 +24,10 @@ def parse_checkpoints(specs: list[str]) -> dict[str, Path]:
     out = {}
     for spec in specs:
         if "=" not in spec:
-            raise ValueError(f"--checkpoint {spec!r}: write METHOD=PATH, e.g. ours=checkpoints/ours")
+            raise UsageError(f"--checkpoint {spec!r}: write METHOD=PATH, e.g. ours=checkpoints/ours")
         method, path = spec.split("=", 1)
         if method not in VARIANTS:
-            raise ValueError(f"--checkpoint {spec!r}: method must be one of {', '.join(VARIANTS)}")
+            raise UsageError(f"--checkpoint {spec!r}: method must be one of {', '.join(VARIANTS)}")
         out[method] = Path(path)
     return out
 
@@ -62,7 +63,7 @@ def evaluate(
 ) -> dict[str, dict]:
     """Run each protocol (skipping finished ones with `resume`), then write every output."""
     if not checkpoints:
-        raise ValueError("give at least one --checkpoint METHOD=PATH")
+        raise UsageError("give at least one --checkpoint METHOD=PATH")
     controllers = {m: Controller.load(p, variant=m) for m, p in checkpoints.items()}
     out.mkdir(parents=True, exist_ok=True)
     names = [n for n in ORDER if n in protocol_names]

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from forceloco.errors import MissingFileError
 from forceloco.train.logger import read_csv
 
 SMOOTH_SIGMA = 3.0  # recorded samples
@@ -43,7 +44,7 @@ def labelled_runs(items: list[str]) -> dict[str, Path]:
     for item in items:
         label, path = item.split("=", 1) if "=" in item else (Path(item).name, item)
         if not (Path(path) / "metrics.csv").is_file() and not Path(path).is_file():
-            raise FileNotFoundError(f"{path} holds no metrics.csv (run {label!r})")
+            raise MissingFileError(f"{path} holds no metrics.csv (run {label!r})")
         runs[label] = Path(path)
     return runs
 

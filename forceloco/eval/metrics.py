@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from forceloco.errors import UsageError
+
 IQR_FACTOR = 1.5
 
 
@@ -57,7 +59,7 @@ def survival_rate(fell: np.ndarray) -> float:
 def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float, float]:
     """Wilson score interval (95 % at z = 1.96) of a success rate, as fractions 0–1."""
     if trials <= 0:
-        raise ValueError(f"a rate needs at least one trial, got {trials}")
+        raise UsageError(f"a rate needs at least one trial, got {trials}")
     p = successes / trials
     denom = 1.0 + z**2 / trials
     centre = (p + z**2 / (2 * trials)) / denom

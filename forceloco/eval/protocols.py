@@ -15,6 +15,7 @@ import numpy as np
 from forceloco.env import Go1Env
 from forceloco.env.config import eval_config
 from forceloco.env.spatial import quat_to_rotmat, to_base
+from forceloco.errors import UsageError
 from forceloco.eval import metrics, rollout
 from forceloco.eval.controller import Controller
 from forceloco.robot import go1
@@ -41,7 +42,7 @@ class Settings:
 
     def __post_init__(self):
         if self.robots < 1 or self.survival_robots < 1:
-            raise ValueError("--robots must be at least 1")
+            raise UsageError("--robots must be at least 1")
 
 
 def _steps(seconds: float) -> int:

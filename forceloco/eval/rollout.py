@@ -14,6 +14,7 @@ from tqdm import tqdm
 
 from forceloco.env import Go1Env, layout
 from forceloco.env.spatial import quat_to_rotmat, to_base
+from forceloco.errors import UsageError
 from forceloco.eval import metrics
 from forceloco.eval.controller import Controller
 from forceloco.robot import go1
@@ -73,12 +74,12 @@ def run(
     """
     n = env.num_envs
     if steps > env.max_steps - int(env.episode_step.max()):
-        raise ValueError(
+        raise UsageError(
             f"a {steps}-step rollout would outlast the env's episode ({env.max_steps} steps): its "
             "robots would time out and restart mid-rollout; build the env with a longer episode_s"
         )
     if n % conditions:
-        raise ValueError(f"{n} envs do not split into {conditions} equal conditions")
+        raise UsageError(f"{n} envs do not split into {conditions} equal conditions")
     robots = n // conditions
     obs = env.observation
     shape = (steps, conditions)

@@ -15,6 +15,7 @@ import torch
 from tensordict import TensorDict
 
 from forceloco.env.core import Go1Env
+from forceloco.errors import UsageError
 from forceloco.robot import go1
 
 try:  # rsl-rl-lib's base class where it is installed; the interface is the same without it
@@ -84,7 +85,7 @@ class RslRlEnv(VecEnv):
 def train_cfg(variant: str = "dr", iterations_between_saves: int = 50) -> dict:
     """An rsl-rl-lib 5.x train config with forceloco's networks and the paper's PPO settings."""
     if variant not in ACTOR_GROUPS:
-        raise ValueError(
+        raise UsageError(
             f"rsl-rl-lib can train {', '.join(ACTOR_GROUPS)}, not {variant!r}: Ours (and IA) need "
             "forceloco's own PPO, whose loss adds the encoder's auxiliary loss"
         )

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from forceloco.errors import UsageError
+
 THRESHOLD = 6.0  # N: below it the force gives no direction
 SMOOTHING = 0.5
 
@@ -12,7 +14,7 @@ def bidirectional_smooth(x: np.ndarray, alpha: float = SMOOTHING) -> np.ndarray:
     """Exponential smoothing y_t = α x_t + (1 − α) y_{t−1} run forward, then backward over the
     result (zero phase lag), along axis 0; each pass starts at its first sample."""
     if not 0.0 < alpha <= 1.0:
-        raise ValueError(f"the smoothing coefficient must lie in (0, 1], got {alpha}")
+        raise UsageError(f"the smoothing coefficient must lie in (0, 1], got {alpha}")
     y = np.array(x, dtype=float)
     for order in (slice(None), slice(None, None, -1)):
         view = y[order]
@@ -33,7 +35,7 @@ def heading_reference(
     yaw = np.asarray(yaw, dtype=float)
     f = np.asarray(force_xy, dtype=float)
     if f.shape != (*yaw.shape, 2) or yaw.ndim != 1:
-        raise ValueError(f"need yaw (T,) and force_xy (T, 2), got {yaw.shape} and {f.shape}")
+        raise UsageError(f"need yaw (T,) and force_xy (T, 2), got {yaw.shape} and {f.shape}")
     pull = np.hypot(f[:, 0], f[:, 1]) > threshold
     raw = yaw + np.where(pull, np.arctan2(f[:, 1], f[:, 0]), 0.0)
     return bidirectional_smooth(np.unwrap(raw), alpha)

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from forceloco.env.config import CommandConfig
+from forceloco.errors import UsageError
 
 DEAD_ZONE = 10.0  # N, F_d
 #: (K1, K2) m s⁻¹ N⁻¹ and K3 s⁻¹, the deployed gains (§IV-F)
@@ -33,7 +34,7 @@ def leash_command(
     """
     f = np.asarray(force_xy, dtype=float)
     if f.shape[-1:] != (2,):
-        raise ValueError(f"force_xy must end in a (f_x, f_y) axis of size 2, got shape {f.shape}")
+        raise UsageError(f"force_xy must end in a (f_x, f_y) axis of size 2, got shape {f.shape}")
     fx, fy = f[..., 0], f[..., 1]
     # atan2 gives −π for (−x, −0.0); (−π, π] wants +π there
     angle = np.arctan2(fy, fx)
@@ -66,9 +67,9 @@ def command_error_bounds(
 
     The Lemma assumes F_* > F_d + ε_f (the map stays active along the error segment)."""
     if error_budget <= 0:
-        raise ValueError(f"the error budget ε_f must be positive, got {error_budget}")
+        raise UsageError(f"the error budget ε_f must be positive, got {error_budget}")
     if forward_force <= dead_zone + error_budget:
-        raise ValueError(
+        raise UsageError(
             f"Lemma 1 needs F_* > F_d + ε_f = {dead_zone + error_budget:g} N, got F_* = {forward_force:g} N"
         )
     k1, k2, k3 = gains

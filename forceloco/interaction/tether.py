@@ -9,6 +9,8 @@ from typing import Literal
 
 import numpy as np
 
+from forceloco.errors import UsageError
+
 PathName = Literal["straight", "turn180", "circle", "figure8", "stopgo", "behind"]
 PATHS: tuple[str, ...] = ("straight", "turn180", "circle", "figure8", "stopgo", "behind")
 
@@ -50,7 +52,7 @@ class HandlePath:
 
     def __post_init__(self) -> None:
         if self.name not in PATHS:
-            raise ValueError(f"unknown leash path {self.name!r}; choose one of {', '.join(PATHS)}")
+            raise UsageError(f"unknown leash path {self.name!r}; choose one of {', '.join(PATHS)}")
 
     def planar(self, s: np.ndarray) -> np.ndarray:
         """Points (..., 2), m, at arc lengths s (...,) m, relative to the path's start."""

@@ -8,6 +8,7 @@ import torch
 from torch import nn
 
 from forceloco.env import layout
+from forceloco.errors import UsageError
 from forceloco.nets.context import VARIANTS, Context, Inputs
 from forceloco.nets.mlp import mlp
 from forceloco.nets.normalizer import FREEZE_AFTER, EmpiricalNormalizer
@@ -20,7 +21,7 @@ class ActorCritic(nn.Module):
     def __init__(self, variant: str, init_std: float = 1.0, freeze_after: int = FREEZE_AFTER):
         super().__init__()
         if variant not in VARIANTS:
-            raise ValueError(f"unknown variant {variant!r}; choose one of {', '.join(VARIANTS)}")
+            raise UsageError(f"unknown variant {variant!r}; choose one of {', '.join(VARIANTS)}")
         self.variant = variant
         self.context: Context = VARIANTS[variant]()
         self.actor = mlp(layout.POLICY.size + self.context.size, NUM_JOINTS)
@@ -59,7 +60,7 @@ class ActorCritic(nn.Module):
         actor_context = context
         if true_estimates:
             if not self.context.estimates_targets:
-                raise ValueError(
+                raise UsageError(
                     f"true estimates need a variant that estimates v and ξ (ours), not {self.variant!r}"
                 )
             size = layout.TARGETS.size

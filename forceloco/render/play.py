@@ -9,6 +9,7 @@ import numpy as np
 
 import forceloco
 from forceloco.env.spatial import quat_to_rotmat, to_world
+from forceloco.errors import MissingFileError, UsageError
 from forceloco.robot import go1
 
 #: obs → (actions (N, 12), estimates (N, 6) [m/s; N] or None)
@@ -26,7 +27,7 @@ def load_policy(name: str, seed: int) -> Policy:
     if name == "random":
         return random_policy(seed)
     if not Path(name).exists():
-        raise FileNotFoundError(f"--policy {name!r} is neither 'random' nor an existing checkpoint path")
+        raise MissingFileError(f"--policy {name!r} is neither 'random' nor an existing checkpoint path")
     from forceloco.eval.controller import Controller  # torch, only when a checkpoint is played
 
     return Controller.load(Path(name))
@@ -62,11 +63,11 @@ def play(
     from forceloco.render.scene import Go1Renderer, write_png, write_video
 
     if video is None and png is None:
-        raise ValueError("nothing to write: give --video PATH.mp4 and/or --png PATH.png")
+        raise UsageError("nothing to write: give --video PATH.mp4 and/or --png PATH.png")
     if seconds < go1.CONTROL_DT:
-        raise ValueError(f"--seconds must cover at least one {go1.CONTROL_DT} s step, got {seconds}")
+        raise UsageError(f"--seconds must cover at least one {go1.CONTROL_DT} s step, got {seconds}")
     if not 0 < fps <= 1 / go1.CONTROL_DT:
-        raise ValueError(f"--fps must be in (0, {1 / go1.CONTROL_DT:.0f}], got {fps}")
+        raise UsageError(f"--fps must be in (0, {1 / go1.CONTROL_DT:.0f}], got {fps}")
     act = load_policy(policy, seed)
     env = forceloco.make_env(
         1,

@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 from mujoco.batch import Batch, SimulationError
 
+from forceloco.errors import UsageError
 from forceloco.robot import go1
 from forceloco.robot.model import ModelIndex, model_index, physics_model
 
@@ -104,7 +105,7 @@ class MujocoBatchBackend:
                 else (self._friction if name == "geom_friction" else self._expanded(name))
             )
             if target.shape != value.shape:
-                raise ValueError(f"saved {key} has shape {value.shape}, this backend {target.shape}")
+                raise UsageError(f"saved {key} has shape {value.shape}, this backend {target.shape}")
             target[...] = value
         self.batch.forward(self._all, stage=mujoco.mjtStage.mjSTAGE_VEL)
         self._warnings = self.batch.warning[:, :, 0].sum(axis=1)  # this process's own counters

@@ -15,12 +15,13 @@ from typing import Any
 
 from forceloco import __version__
 from forceloco.env import layout
+from forceloco.errors import UsageError
 
 FORMAT = 2
 LAYOUT = {"policy": layout.POLICY.size, "history": layout.HISTORY_SIZE, "critic": layout.CRITIC.size}
 
 
-class CheckpointError(ValueError):
+class CheckpointError(UsageError):
     """A checkpoint is missing, unreadable, or made for something else."""
 
 

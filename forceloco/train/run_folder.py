@@ -10,10 +10,12 @@ import threading
 from pathlib import Path
 from types import FrameType
 
+from forceloco.errors import MissingFileError, UsageError
+
 LOCK_FILE = ".lock"
 
 
-class RunFolderError(ValueError):
+class RunFolderError(UsageError):
     """A run folder is in use, or its name would leave the log root."""
 
 
@@ -31,7 +33,7 @@ def existing_run(log_root: Path, name_or_path: str) -> Path:
     run_dir = Path(name_or_path) if Path(name_or_path).is_dir() else log_root / name_or_path
     if not run_dir.is_dir():
         runs = ", ".join(sorted(p.name for p in Path(log_root).glob("*") if p.is_dir())) or "none"
-        raise FileNotFoundError(f"no run folder {run_dir} to resume; runs in {log_root}: {runs}")
+        raise MissingFileError(f"no run folder {run_dir} to resume; runs in {log_root}: {runs}")
     return run_dir
 
 

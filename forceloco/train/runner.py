@@ -16,11 +16,12 @@ from forceloco.algo.ppo import PPO, precision
 from forceloco.algo.storage import RolloutStorage
 from forceloco.config import apply_overrides, to_dict
 from forceloco.env import Go1Env, layout
+from forceloco.errors import UsageError
 from forceloco.nets.actor_critic import ActorCritic
 from forceloco.train import checkpoint
 from forceloco.train.config import TrainConfig, config_from_dict
 from forceloco.train.logger import RunLogger
-from forceloco.train.run_folder import RunLock, StopRequest, TrainingStopped
+from forceloco.train.run_folder import RunFolderError, RunLock, StopRequest, TrainingStopped
 
 
 def to_inputs(obs: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
@@ -246,7 +247,7 @@ def train(cfg: TrainConfig, run_dir: Path, progress: bool = True) -> Path:
     """Start a fresh run in `run_dir` (warm-started from `cfg.init_from`, if set); return the
     last checkpoint's path."""
     if run_dir.exists() and any(run_dir.glob("model_*.pt")):
-        raise FileExistsError(
+        raise RunFolderError(
             f"{run_dir} already holds checkpoints; continue it with --resume {run_dir.name} "
             "or choose another --run-name"
         )
@@ -254,7 +255,7 @@ def train(cfg: TrainConfig, run_dir: Path, progress: bool = True) -> Path:
     if cfg.init_from is not None:  # checked before the envs are built
         start = checkpoint.load(Path(cfg.init_from), variant=cfg.variant)
         if start["iteration"] >= cfg.iterations:
-            raise ValueError(
+            raise UsageError(
                 f"{cfg.init_from} is already at iteration {start['iteration']}; pass --iterations "
                 f"above it (the total, counted from the first iteration of its run)"
             )
@@ -273,13 +274,13 @@ def resume(
     cfg = config_from_dict(ckpt["config"])
     if iterations is not None:
         if iterations <= ckpt["iteration"]:
-            raise ValueError(
+            raise UsageError(
                 f"{run_dir} is already at iteration {ckpt['iteration']}; --iterations is the new total "
                 f"and must be above it (it was {cfg.iterations})"
             )
         cfg = dataclasses.replace(cfg, iterations=iterations)
     elif ckpt["iteration"] >= cfg.iterations:
-        raise ValueError(
+        raise UsageError(
             f"{run_dir} finished its {cfg.iterations} iterations; pass --iterations N (N > "
             f"{ckpt['iteration']}) to train it further"
         )
