@@ -16,11 +16,12 @@ from forceloco.algo.storage import RolloutStorage
 from forceloco.nets.actor_critic import ActorCritic
 
 
-def precision(bf16: bool):
-    """The autocast context for network forwards: rollouts and updates must share it, so that
-    the update's first log-probs equal the rollout's (bf16 rounding would otherwise show up
-    as KL and as ratio noise)."""
-    return torch.autocast("cpu", dtype=torch.bfloat16) if bf16 else contextlib.nullcontext()
+def precision(bf16: bool, device: torch.device | str = "cpu"):
+    """The autocast context for network forwards on `device`: rollouts and updates must share
+    it, so that the update's first log-probs equal the rollout's (bf16 rounding would otherwise
+    show up as KL and as ratio noise)."""
+    kind = torch.device(device).type
+    return torch.autocast(kind, dtype=torch.bfloat16) if bf16 else contextlib.nullcontext()
 
 
 def adapt_learning_rate(lr: float, kl: float, cfg: PPOConfig) -> float:
@@ -65,7 +66,8 @@ class PPO:
         # one Adam over (ψ, θ, φ); the context group steps at lr × context_lr_scale
         self.optimizer = torch.optim.Adam([g for g in groups if g["params"]], lr=cfg.learning_rate)
         self.set_learning_rate(cfg.learning_rate)
-        self.generator = torch.Generator().manual_seed(seed)
+        self.generator = torch.Generator().manual_seed(seed)  # minibatch order, drawn on the CPU
+        self.device = next(policy.parameters()).device
 
     def set_learning_rate(self, lr: float) -> None:
         """The scheduled learning rate; each parameter group steps at lr × its lr_scale."""
@@ -83,7 +85,7 @@ class PPO:
             for batch in storage.minibatches(cfg.minibatches, self.generator):
                 x = dict(batch)
                 x.update(policy.context.aux_inputs(batch, policy.normalizers))
-                with precision(cfg.bf16):
+                with precision(cfg.bf16, self.device):
                     mean, context = policy.actor_mean(x)
                     value = policy.value(x).float()
                 mean = mean.float()

@@ -24,16 +24,16 @@ FIELDS = {
 class RolloutStorage:
     """Tensors (T, N, ·) for one PPO iteration; `history` only when the variant reads it."""
 
-    def __init__(self, steps: int, num_envs: int, store_history: bool):
+    def __init__(self, steps: int, num_envs: int, store_history: bool, device: torch.device | str = "cpu"):
         self.steps, self.num_envs = steps, num_envs
         shape = (steps, num_envs)
         self.data = {
-            name: torch.zeros(*shape, width)
+            name: torch.zeros(*shape, width, device=device)
             for name, width in FIELDS.items()
             if name != "history" or store_history
         }
         for name in ("log_prob", "value", "reward", "done", "returns", "advantages"):
-            self.data[name] = torch.zeros(shape)
+            self.data[name] = torch.zeros(shape, device=device)
         self.step = 0
 
     def add(self, **fields: torch.Tensor) -> None:
@@ -74,7 +74,7 @@ class RolloutStorage:
         """GAE(γ, λ); `reward` already holds γ·V for time-outs (bootstrapping), `done` ends
         the recursion. Advantages are normalized over the whole batch (rsl_rl)."""
         d = self.data
-        advantage = torch.zeros(self.num_envs)
+        advantage = torch.zeros(self.num_envs, device=last_value.device)
         for t in reversed(range(self.steps)):
             next_value = last_value if t == self.steps - 1 else d["value"][t + 1]
             not_done = 1.0 - d["done"][t]
@@ -87,7 +87,7 @@ class RolloutStorage:
     def minibatches(self, count: int, generator: torch.Generator) -> list[dict[str, torch.Tensor]]:
         """`count` random disjoint minibatches over all T·N samples."""
         total = self.steps * self.num_envs
-        order = torch.randperm(total, generator=generator)
+        order = torch.randperm(total, generator=generator).to(next(iter(self.data.values())).device)
         flat = {name: v.reshape(total, *v.shape[2:]) for name, v in self.data.items()}
         size = total // count
         return [{n: v[order[i * size : (i + 1) * size]] for n, v in flat.items()} for i in range(count)]

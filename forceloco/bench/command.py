@@ -28,6 +28,8 @@ def bench(
     out: Path = Path("logs/time_to_walk"),
     label: str = "",
     env_steps: int = 10_000_000,
+    backend: Literal["mujoco", "warp"] = "mujoco",
+    device: str = "cpu",
     run: Path | None = None,
     json: Path | None = None,
 ) -> None:
@@ -48,6 +50,8 @@ def bench(
             model_<iter>.pt (with optimizer state).
         minutes: time-to-walk: wall minutes of training; soak: minutes of the real-time loop.
         env_steps: soak: robot-steps of the env soak (forces up to 140 N).
+        backend: env and train: physics backend (mujoco: CPU batch; warp: MuJoCo Warp).
+        device: env and train with --backend warp: cpu or cuda.
         every: time-to-walk: minutes between checked checkpoints.
         seed: time-to-walk: training seed.
         out: time-to-walk: run folder of the training.
@@ -73,7 +77,7 @@ def bench(
     elif target == "env":
         from forceloco.bench import env_step
 
-        env_step.run(envs or 1024, steps or 200, nthread, json)
+        env_step.run(envs or 1024, steps or 200, nthread, json, backend, device)
     elif target == "learn":
         from forceloco.bench import learn
 
@@ -81,7 +85,7 @@ def bench(
     elif target == "train":
         from forceloco.bench import train_step
 
-        train_step.run(envs or 1024, iterations, json_path=json)
+        train_step.run(envs or 1024, iterations, json_path=json, backend=backend, device=device)
     elif target == "deploy":
         from forceloco.bench import deploy as deploy_bench
 

@@ -15,9 +15,19 @@ from forceloco.train.logger import read_csv
 from forceloco.train.runner import Runner
 
 
-def run(num_envs: int = 1024, iterations: int = 5, bf16: bool = True, json_path: Path | None = None) -> dict:
+def run(
+    num_envs: int = 1024,
+    iterations: int = 5,
+    bf16: bool = True,
+    json_path: Path | None = None,
+    backend: str = "mujoco",
+    device: str = "cpu",
+) -> dict:
     """Train `iterations` (+1 warm-up) Ours iterations in a scratch folder and time them."""
-    cfg = preset_config("cpu", num_envs=num_envs, iterations=iterations + 1, save_interval=10**9)
+    env = {"backend": backend, "device": device}
+    if backend == "warp":  # per-world condim and friction cone do not exist in MuJoCo Warp
+        env["randomization"] = {"menagerie_share": 0.0}
+    cfg = preset_config("cpu", num_envs=num_envs, iterations=iterations + 1, save_interval=10**9, env=env)
     cfg = dataclasses.replace(cfg, ppo=dataclasses.replace(cfg.ppo, bf16=bf16))
     with tempfile.TemporaryDirectory() as tmp:
         Runner(cfg, Path(tmp)).train(progress=False)
@@ -28,6 +38,8 @@ def run(num_envs: int = 1024, iterations: int = 5, bf16: bool = True, json_path:
     samples = num_envs * cfg.steps_per_env
     result = {
         "benchmark": "train_iteration",
+        "backend": backend,
+        "device": device,
         "num_envs": num_envs,
         "steps_per_env": cfg.steps_per_env,
         "bf16": bf16,

@@ -142,7 +142,10 @@ class EnvConfig:
     tilt_limit: float = -0.5  # projected gravity z above this ends the episode (≈ 60°)
     fall_contact_force: float = 1.0  # N of floor contact on the trunk ends the episode
     stagger_start: bool = True  # random initial episode progress so time-outs spread out
-    nthread: int = 0  # physics threads, 0 = all CPUs
+    nthread: int = 0  # physics threads, 0 = all CPUs (mujoco backend)
+    #: physics backend: "mujoco" (CPU, mujoco.batch) or "warp" (MuJoCo Warp on `device`)
+    backend: Literal["mujoco", "warp"] = "mujoco"
+    device: str = "cpu"  # warp backend: "cpu" or "cuda[:i]"
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     commands: CommandConfig = field(default_factory=CommandConfig)
     disturbances: DisturbanceConfig = field(default_factory=DisturbanceConfig)

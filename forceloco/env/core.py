@@ -29,8 +29,7 @@ from forceloco.env.terminations import fallen, overturned, timed_out
 from forceloco.errors import UsageError
 from forceloco.robot import go1
 from forceloco.robot.model import nominal_foot_xy
-from forceloco.sim.backend import PhysicsBackend
-from forceloco.sim.mujoco_batch import MujocoBatchBackend
+from forceloco.sim.backend import PhysicsBackend, make_backend
 
 Obs = dict[str, np.ndarray]
 
@@ -87,7 +86,11 @@ class Go1Env:
         if keys.shape != (n,):
             raise UsageError(f"robot_keys must have shape ({n},), got {keys.shape}")
         self.random = EnvRandom(seed, keys)
-        self.backend = backend if backend is not None else MujocoBatchBackend(n, self.cfg.nthread)
+        self.backend = (
+            backend
+            if backend is not None
+            else make_backend(self.cfg.backend, n, self.cfg.nthread, self.cfg.device)
+        )
         self.dt = go1.CONTROL_DT
         self.max_steps = round(self.cfg.episode_s / self.dt)
         cmd, dist = self.cfg.commands, self.cfg.disturbances

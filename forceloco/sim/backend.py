@@ -12,6 +12,7 @@ from typing import Protocol
 import mujoco
 import numpy as np
 
+from forceloco.errors import UsageError
 from forceloco.robot.model import ModelIndex
 
 
@@ -82,3 +83,16 @@ class PhysicsBackend(Protocol):
 
     def body_contact_force(self, bodies: np.ndarray) -> np.ndarray:
         """Contact force (N, len(bodies), 3), N, world frame, on the given body ids."""
+
+
+def make_backend(kind: str, num_envs: int, nthread: int = 0, device: str = "cpu") -> PhysicsBackend:
+    """The physics backend `kind` ("mujoco": CPU batch; "warp": MuJoCo Warp on `device`)."""
+    if kind == "mujoco":
+        from forceloco.sim.mujoco_batch import MujocoBatchBackend
+
+        return MujocoBatchBackend(num_envs, nthread)
+    if kind == "warp":
+        from forceloco.sim.mujoco_warp import MujocoWarpBackend
+
+        return MujocoWarpBackend(num_envs, device)
+    raise UsageError(f"unknown physics backend {kind!r}; choose 'mujoco' or 'warp'")

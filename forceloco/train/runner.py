@@ -24,9 +24,17 @@ from forceloco.train.logger import RunLogger
 from forceloco.train.run_folder import RunFolderError, RunLock, StopRequest, TrainingStopped
 
 
-def to_inputs(obs: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
-    """Torch views of the env's float32 observation arrays (no copy)."""
-    return {name: torch.from_numpy(value) for name, value in obs.items()}
+def to_inputs(obs: dict[str, np.ndarray], device: torch.device | str = "cpu") -> dict[str, torch.Tensor]:
+    """Torch tensors of the env's float32 observation arrays (views on the CPU, no copy)."""
+    return {name: torch.from_numpy(value).to(device) for name, value in obs.items()}
+
+
+def learner_device(env_device: str) -> torch.device:
+    """The torch device that matches the physics: CUDA when the env runs on CUDA."""
+    device = torch.device(env_device if env_device.startswith("cuda") else "cpu")
+    if device.type == "cuda" and not torch.cuda.is_available():
+        raise UsageError(f"env.device is {env_device!r} but torch sees no CUDA device")
+    return device
 
 
 class Runner:
@@ -39,10 +47,14 @@ class Runner:
         torch.set_num_threads(threads)
         torch.manual_seed(cfg.seed)
         self.env = Go1Env(cfg.num_envs, seed=cfg.seed, config=cfg.env)
-        self.policy = ActorCritic(cfg.variant, cfg.init_std, cfg.freeze_normalizers_after)
+        self.device = learner_device(cfg.env.device)
+        self.policy = ActorCritic(cfg.variant, cfg.init_std, cfg.freeze_normalizers_after).to(self.device)
         self.ppo = PPO(self.policy, cfg.ppo, seed=cfg.seed)
         self.storage = RolloutStorage(
-            cfg.steps_per_env, cfg.num_envs, store_history=self.policy.context.uses_history
+            cfg.steps_per_env,
+            cfg.num_envs,
+            store_history=self.policy.context.uses_history,
+            device=self.device,
         )
         self.iteration = 0
         self.samples = 0  # env steps trained on, including those of a warm-start's runs
@@ -134,19 +146,19 @@ class Runner:
         term_sums: dict[str, list[np.ndarray]] = {}
         sq_err = np.zeros(layout.TARGETS.size)
         for _ in range(cfg.steps_per_env):
-            raw = to_inputs(self.obs)
+            raw = to_inputs(self.obs, self.device)
             policy.update_normalizers(raw)
             x = policy.normalize(raw)
-            with precision(cfg.ppo.bf16):
+            with precision(cfg.ppo.bf16, self.device):
                 out = policy.act(x)
-            self.obs, reward, done, info = self.env.step(out["actions"].numpy())
-            reward_t = torch.from_numpy(reward)
-            time_outs = torch.from_numpy(info["time_outs"])
+            self.obs, reward, done, info = self.env.step(out["actions"].cpu().numpy())
+            reward_t = torch.from_numpy(reward).to(self.device)
+            time_outs = torch.from_numpy(info["time_outs"]).to(self.device)
             # bootstrap time-outs with the value of the state the action was taken in
             reward_t = reward_t + cfg.ppo.gamma * out["value"] * time_outs
-            storage.add_step(x, raw, out, reward_t, torch.from_numpy(done).float())
+            storage.add_step(x, raw, out, reward_t, torch.from_numpy(done).float().to(self.device))
             if "estimates" in out:
-                sq_err += ((out["estimates"].numpy() - raw["targets"].numpy()) ** 2).mean(axis=0)
+                sq_err += ((out["estimates"] - raw["targets"]) ** 2).mean(dim=0).cpu().numpy()
             self._returns += reward
             self._lengths += 1
             ids = info["episode"]["ids"]
@@ -157,8 +169,8 @@ class Runner:
                 self._lengths[ids] = 0.0
                 for name, value in info["episode"]["sums"].items():
                     term_sums.setdefault(name, []).append(value)
-        with torch.no_grad(), precision(cfg.ppo.bf16):
-            last_value = policy.value(policy.normalize(to_inputs(self.obs))).float()
+        with torch.no_grad(), precision(cfg.ppo.bf16, self.device):
+            last_value = policy.value(policy.normalize(to_inputs(self.obs, self.device))).float()
         storage.compute_returns(last_value, cfg.ppo.gamma, cfg.ppo.lam)
 
         def mean(chunks: list[np.ndarray], scale: float = 1.0) -> float:
@@ -166,7 +178,7 @@ class Runner:
             return float(np.concatenate(chunks).mean() * scale) if chunks else float("nan")
 
         stats = {
-            "reward/step": float(storage.data["reward"].mean()),
+            "reward/step": float(storage.data["reward"].mean().item()),
             "curriculum/scale": self.env.curriculum.scale,
             "episode/return": mean(finished_returns),
             "episode/length_s": mean(finished_lengths, self.env.dt),
