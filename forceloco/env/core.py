@@ -58,6 +58,17 @@ STATE_ARRAYS = (
     "last_contact",
     "tracking_sum",
 )
+#: the per-env arrays that start from zero with every episode (the rest are pins, commands and
+#: forces, which a reset resamples or keeps)
+EPISODE_ARRAYS = (
+    "actions",
+    "last_actions",
+    "last_joint_vel",
+    "air_time",
+    "last_contact",
+    "episode_step",
+    "tracking_sum",
+)
 
 
 class Go1Env:
@@ -415,15 +426,10 @@ class Go1Env:
         self._command_timer.restart(ids)
         self._force_timer.restart(ids)
 
-        self.actions[ids] = 0.0
-        self.last_actions[ids] = 0.0
-        self.last_joint_vel[ids] = 0.0
-        self.air_time[ids] = 0.0
-        self.last_contact[ids] = False
-        self.episode_step[ids] = 0
-        self.tracking_sum[ids] = 0.0
-        for s in self.episode_sums.values():
-            s[ids] = 0.0
+        for name in EPISODE_ARRAYS:
+            getattr(self, name)[ids] = 0
+        for sums in self.episode_sums.values():
+            sums[ids] = 0.0
 
     def _observe(self, reset: np.ndarray) -> Obs:
         _, lin_vel, ang_vel, gravity = self._base_kinematics()
