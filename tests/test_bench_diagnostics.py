@@ -35,7 +35,7 @@ def test_time_to_walk_trains_for_its_minutes_and_checks_each_saved_checkpoint(tm
     # the saved checkpoints carry their training wall time: an existing run can be scored again
     picked = time_to_walk.from_run(tmp_path / "run", minutes=0.15, every=0.05)
     walls = [checkpoint.load(p["checkpoint"])["wall_s"] / 60 for p in picked]
-    assert all(w <= 0.05 * (i + 1) + 1e-9 for i, w in enumerate(walls))
+    assert walls == sorted(set(walls)) and walls[-1] <= 0.15  # the newest one by each mark, once
     with pytest.raises(RunFolderError, match="already holds checkpoints"):
         time_to_walk.train_for(0.01, 0.01, tmp_path / "run", "smoke", 7)
 

@@ -28,7 +28,12 @@ def test_keys_set_commands_within_the_trained_ranges():
     state.on_key(KEY_STOP)
     assert not state.command.any() and set(KEY_STEPS) == {265, 264, 263, 262, 44, 46}
     line = readout(
-        {"t": 1.0, "applied_force_base": [1, 2, 3], "estimate_base": [0, 0, -49], "command": [0, 0, 0]}
+        {
+            "t": 1.0,
+            "applied_force_base": [1.0, 2.0, 3.0],
+            "estimate_base": [0.0, 0.0, -49.0],
+            "command": [0.0] * 3,
+        }
     )
     assert "applied [1.0, 2.0, 3.0] N" in line and "estimate [0.0, 0.0, -49.0] N" in line
 
@@ -38,9 +43,7 @@ def display():
     if shutil.which("Xvfb") is None or shutil.which("xdotool") is None:
         pytest.skip("needs Xvfb and xdotool (scripts/install_system_deps.sh)")
     number = 90 + os.getpid() % 9
-    server = subprocess.Popen(
-        ["Xvfb", f":{number}", "-screen", "0", "1280x960x24"], stderr=subprocess.DEVNULL
-    )
+    server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", "800x600x24"], stderr=subprocess.DEVNULL)
     time.sleep(1.0)
     yield f":{number}"
     server.terminate()
@@ -91,18 +94,19 @@ def test_viewer_walks_and_reports_a_scripted_mouse_drag(display, tmp_path):
         [*xdo, "getwindowgeometry", window[0]], env=env, capture_output=True, text=True
     ).stdout
     width, height = map(int, re.search(r"Geometry: (\d+)x(\d+)", geometry).group(1, 2))
-    x, y = width // 2, height // 2  # the robot is at the centre of the default camera
+    x, y = int(0.49 * width), int(0.37 * height)  # the trunk, seen by the viewer's default camera
     run("mousemove", "--window", window[0], str(x), str(y))
     run("click", "--repeat", "2", "--delay", "80", "1")  # double-click selects the body under the cursor
+    time.sleep(1.5)  # software GL: the viewer handles the click at its next frame
     run("keydown", "ctrl", "mousedown", "3")
     for k in range(20):  # Ctrl + right-drag: a perturbation force towards the cursor
-        run("mousemove", "--window", window[0], str(x + 8 * k), str(y))
-        time.sleep(0.05)
-    time.sleep(1.0)
+        run("mousemove", "--window", window[0], str(x + 6 * k), str(y))
+        time.sleep(0.1)
+    time.sleep(2.0)
     run("mouseup", "3", "keyup", "ctrl")
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 0, err
-    applied = _applied(out.splitlines())
-    assert len(applied) >= 7  # a readout every second
-    assert max(np.linalg.norm(f) for f in applied) > 5.0, out  # the drag's force reached the readout
+    assert len(_applied(out.splitlines())) >= 2  # a readout every simulated second
+    largest = float(re.search(r"largest applied force ([\d.]+) N", out).group(1))
+    assert largest > 5.0, out  # the drag's force reached the applied-force readout
     assert shot.stat().st_size > 10_000

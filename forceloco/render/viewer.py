@@ -108,9 +108,17 @@ def run_viewer(
     seconds: float | None = None,
     screenshot: Path | None = None,
     log_every_s: float = 1.0,
+    fps: float = 10.0,
+    shadows: bool = False,
+    panels: bool = False,
 ) -> dict:
     """Open the viewer and walk until it is closed or `seconds` have passed; prints the applied
-    and estimated force every `log_every_s`; returns the last tick's figures."""
+    and estimated force every `log_every_s`; returns the last tick's figures.
+
+    The display is synced at most `fps` times a second while the policy and physics keep
+    their 50 Hz: with software OpenGL a frame takes longer than a 20 ms tick, and the
+    perturbation force read at a sync is held until the next one. `panels`: MuJoCo's side
+    panels (off: the whole window is the scene, which also renders faster)."""
     if not os.environ.get("DISPLAY"):
         raise RenderError("the viewer needs a display: set DISPLAY or run it under xvfb-run")
     import mujoco.viewer
@@ -121,12 +129,19 @@ def run_viewer(
     runtime.reset()
     base = sim.index.base_body
     estimate = np.zeros(3)
+    human = np.zeros((sim.model.nbody, 6))  # the mouse perturbation read at the last sync
     figures: dict = {}
-    with mujoco.viewer.launch_passive(sim.model, sim.data, key_callback=state.on_key) as handle:
+    largest = 0.0  # N, the largest applied force seen (printed at the end)
+    with mujoco.viewer.launch_passive(
+        sim.model, sim.data, key_callback=state.on_key, show_left_ui=panels, show_right_ui=panels
+    ) as handle:
+        flags = handle.user_scn.flags  # synced into the viewer's own scene
+        flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows
+        flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = shadows
         t, next_log, wall = 0.0, 0.0, time.perf_counter()
+        last_sync = -np.inf
         while handle.is_running() and (seconds is None or t < seconds):
             with handle.lock():
-                human = sim.data.xfrc_applied.copy()  # the perturbation written by the last sync
                 rot = sim.rot
                 payload_world = np.array([0.0, 0.0, -PAYLOAD_KG * go1.GRAVITY * state.payload])
                 applied_base = rot.T @ (human[:, :3].sum(axis=0) + payload_world)  # what ξ̂ estimates
@@ -134,6 +149,7 @@ def run_viewer(
                     state.command = guidance(estimate[:2])
                 out = runtime.step(sim.reading(), state.command)
                 estimate = out.force
+                sim.data.xfrc_applied[:] = human
                 sim.data.xfrc_applied[base, :3] += payload_world
                 sim.tick(out.q_des)
                 scene = handle.user_scn
@@ -141,8 +157,12 @@ def run_viewer(
                 start = sim.data.xpos[base] + ARROW_LIFT
                 _arrow(scene, start, rot @ applied_base, ARROW_RGBA)
                 _arrow(scene, start, rot @ estimate, ESTIMATE_RGBA)
-                handle.set_texts(overlay(state, leash, applied_base, estimate, t))
-            handle.sync()  # draws, then replaces xfrc_applied by the mouse perturbation
+            handle.set_texts(overlay(state, leash, applied_base, estimate, t))  # takes the lock itself
+            if time.perf_counter() - last_sync >= 1.0 / fps:
+                handle.sync()  # draws, then replaces xfrc_applied by the mouse perturbation
+                with handle.lock():
+                    human = sim.data.xfrc_applied.copy()
+                last_sync = time.perf_counter()
             t += go1.CONTROL_DT
             figures = {
                 "t": t,
@@ -151,14 +171,16 @@ def run_viewer(
                 "command": state.command.tolist(),
                 "payload": state.payload,
             }
+            largest = max(largest, float(np.linalg.norm(applied_base)))
             if t >= next_log:
                 print(readout(figures), flush=True)
                 next_log += log_every_s
             wall += go1.CONTROL_DT  # real time: one 20 ms tick per 20 ms of wall time
             time.sleep(max(0.0, wall - time.perf_counter()))
+    print(f"largest applied force {largest:.1f} N over {t:.1f} s", flush=True)
     if screenshot is not None:
         _screenshot(sim, screenshot)
-    return figures
+    return {**figures, "largest_applied_n": largest}
 
 
 def _screenshot(sim: SimGo1, path: Path) -> None:
