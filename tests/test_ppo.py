@@ -94,3 +94,25 @@ def test_ppo_loss_reaches_the_estimator():
     grad = policy.context.estimator[0].weight.grad
     assert grad is not None and grad.abs().sum() > 0
     assert context.shape == (8, 16)
+
+
+def test_parameter_groups_context_scaled_and_critic_fixed():
+    from forceloco.algo.config import PPOConfig
+    from forceloco.algo.ppo import PPO
+    from forceloco.nets.actor_critic import ActorCritic
+
+    policy = ActorCritic("ours")
+    ppo = PPO(policy, PPOConfig(learning_rate=4e-4, context_lr_scale=0.1, critic_lr=1e-3))
+    lrs = {}
+    for group in ppo.optimizer.param_groups:
+        ids = {id(p) for p in group["params"]}
+        name = (
+            "critic"
+            if ids == {id(p) for p in policy.critic.parameters()}
+            else ("context" if ids == {id(p) for p in policy.context.parameters()} else "actor")
+        )
+        lrs[name] = group["lr"]
+    assert lrs == pytest.approx({"actor": 4e-4, "context": 4e-5, "critic": 1e-3})
+    ppo.set_learning_rate(1e-5)  # the schedule moves actor and context, not the critic
+    assert sorted(g["lr"] for g in ppo.optimizer.param_groups) == pytest.approx([1e-6, 1e-5, 1e-3])
+    assert sum(len(g["params"]) for g in ppo.optimizer.param_groups) == len(list(policy.parameters()))

@@ -26,4 +26,8 @@ class PPOConfig:
     #: the actor's (measured by `forceloco bench kl`), so with one lr the adaptive-KL schedule
     #: held everything near 1e−5; at 0.1 both make a like share of the KL (docs/design.md, PPO)
     context_lr_scale: float = 0.1
+    #: the critic's learning rate, held fixed (None: it follows the schedule like the rest).
+    #: The critic moves no action, so the KL schedule has nothing to guard in it; tied to the
+    #: schedule it learned at ≈ 1e−4 and below (docs/design.md, PPO)
+    critic_lr: float | None = 1e-3
     bf16: bool = True  # autocast rollout and update forwards (CPUs with AMX/AVX512-bf16)

@@ -59,10 +59,21 @@ class PPO:
         self.cfg = cfg
         self.learning_rate = cfg.learning_rate
         context = {id(p) for p in policy.context.parameters()}
+        critic = {id(p) for p in policy.critic.parameters()}
+        fixed = cfg.critic_lr is not None
         groups = [
-            {"params": [p for p in policy.parameters() if id(p) not in context], "lr_scale": 1.0},
+            {
+                "params": [
+                    p for p in policy.parameters() if id(p) not in context and not (fixed and id(p) in critic)
+                ],
+                "lr_scale": 1.0,
+            },
             {"params": list(policy.context.parameters()), "lr_scale": cfg.context_lr_scale},
         ]
+        if fixed:
+            groups.append(
+                {"params": list(policy.critic.parameters()), "lr_scale": 1.0, "fixed_lr": cfg.critic_lr}
+            )
         # one Adam over (ψ, θ, φ); the context group steps at lr × context_lr_scale
         self.optimizer = torch.optim.Adam([g for g in groups if g["params"]], lr=cfg.learning_rate)
         self.set_learning_rate(cfg.learning_rate)
@@ -70,10 +81,11 @@ class PPO:
         self.device = next(policy.parameters()).device
 
     def set_learning_rate(self, lr: float) -> None:
-        """The scheduled learning rate; each parameter group steps at lr × its lr_scale."""
+        """The scheduled learning rate; each parameter group steps at lr × its lr_scale, or at
+        its own fixed_lr (the critic)."""
         self.learning_rate = lr
         for group in self.optimizer.param_groups:
-            group["lr"] = lr * group["lr_scale"]
+            group["lr"] = group.get("fixed_lr") or lr * group["lr_scale"]
 
     def update(self, storage: RolloutStorage) -> dict[str, float]:
         """5 epochs × 4 minibatches over the rollout; returns mean losses and the final lr."""
