@@ -80,6 +80,8 @@ def check(
     json: Path | None = None,
     true_estimates: bool = False,
     friction: float | None = None,
+    backend: Literal["mujoco", "warp"] = "mujoco",
+    device: str = "cpu",
 ) -> None:
     """Does a checkpoint walk (E_vel ≤ 0.2, no falls) and estimate force (RMSE ≤ 5 N at ±30 N)?
     Exits 1 when a check fails.
@@ -94,6 +96,8 @@ def check(
             the estimated ones, to tell estimation errors from policy errors.
         friction: diagnostic: the walking test's feet-and-floor friction coefficient instead of
             the evaluation's 0.7.
+        backend: physics backend of the test envs (warp: MuJoCo Warp).
+        device: with --backend warp: cpu or cuda.
     """
     from forceloco.eval.check import check as run
 
@@ -108,6 +112,8 @@ def check(
         json_path=json,
         true_estimates=true_estimates,
         friction=friction,
+        backend=backend,
+        device=device,
     )
     if not all(result["pass"].values()):
         raise SystemExit(1)  # a failed check fails the command, so scripts and CI can gate on it
@@ -142,6 +148,8 @@ def evaluate(
     out: Path = Path("out/eval"),
     resume: bool = False,
     progress: bool = True,
+    backend: Literal["mujoco", "warp"] = "mujoco",
+    device: str = "cpu",
 ) -> None:
     """Run the paper's protocols (§IV-B–§IV-E) and write metrics.csv/json, figures and report.md.
 
@@ -155,6 +163,9 @@ def evaluate(
         out: output folder.
         resume: skip protocols whose results are already in --out.
         progress: show progress bars.
+        backend: physics backend of the evaluation envs (warp: MuJoCo Warp; the 8.5 kg payload
+            trial always runs on the CPU batch backend).
+        device: with --backend warp: cpu or cuda.
     """
     from forceloco.eval.evaluate import ORDER, parse_checkpoints
     from forceloco.eval.evaluate import evaluate as run
@@ -162,7 +173,13 @@ def evaluate(
 
     names = list(ORDER) if "all" in protocol else list(protocol)
     settings = Settings(
-        robots=robots, survival_robots=survival_robots, seconds=seconds, seed=seed, progress=progress
+        robots=robots,
+        survival_robots=survival_robots,
+        seconds=seconds,
+        seed=seed,
+        progress=progress,
+        backend=backend,
+        device=device,
     )
     run(parse_checkpoints(checkpoint), names, settings, out, resume)
     print(f"wrote {out / 'report.md'}")

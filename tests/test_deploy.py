@@ -284,6 +284,18 @@ def test_cli_errors_are_one_line(exported, capsys):
     with pytest.raises(SystemExit):
         cli.main(["export", "--checkpoint", "/nonexistent/ckpt.pt", "--out", "/tmp/x"])
     assert "not found" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as bad_payload:
+        cli.main(["deploy", "--onnx", str(exported), "--sim", "--command", "0", "0", "0", "--payload", "-5"])
+    assert bad_payload.value.code == 2 and "must be ≥ 0" in capsys.readouterr().err
+
+
+def test_deploy_exits_1_when_the_adapter_trips(exported, capsys):
+    pytest.importorskip("unitree_legged_sdk")
+    # no robot answers on loopback: the adapter trips ("no LowState"), damps, and exits 1
+    args = ["deploy", "--onnx", str(exported), "--seconds", "0.05", "--robot-ip", "127.0.0.1"]
+    with pytest.raises(SystemExit) as tripped:
+        cli.main(args)
+    assert tripped.value.code == 1 and "no LowState" in capsys.readouterr().out
 
 
 def test_bench_deploy_runs(tmp_path):

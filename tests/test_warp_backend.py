@@ -47,3 +47,20 @@ def test_a_diverged_world_is_flagged_and_reset_alone():
 def test_menagerie_feet_are_refused_with_the_reason():
     with pytest.raises(UsageError, match="not per-world fields"):
         forceloco.make_env(N, seed=0, mode="train", backend="warp", randomization={"menagerie_share": 1.0})
+
+
+def test_check_and_the_protocols_run_on_the_warp_backend(tmp_path):
+    from forceloco.eval import check, protocols
+    from forceloco.eval.controller import Controller
+    from forceloco.train.config import preset_config
+    from forceloco.train.runner import train
+
+    ckpt = train(preset_config("smoke"), tmp_path / "run", progress=False)
+    result = check.check(
+        ckpt, robots=2, seconds=0.2, force_robots=1, force_seconds=0.1, progress=False, backend="warp"
+    )
+    assert result["walking"]["falls"] >= 0
+    settings = protocols.Settings(survival_robots=1, seconds=0.1, progress=False, backend="warp")
+    ctl = Controller.load(ckpt)
+    rates = protocols.survival({"ours": ctl}, settings)["summary"]["ours"]
+    assert 0.0 <= rates["mean"] <= 1.0

@@ -36,9 +36,11 @@ def walking(
     seed: int,
     friction: float | None = None,
     progress: bool = True,
+    physics: dict | None = None,
 ) -> dict:
-    """`friction`: feet-and-floor coefficient instead of the eval env's 0.7 (a diagnostic)."""
-    env = forceloco.make_env(robots, seed=seed, mode="eval")
+    """`friction`: feet-and-floor coefficient instead of the eval env's 0.7 (a diagnostic);
+    `physics`: env backend overrides, e.g. {"backend": "warp", "device": "cuda"}."""
+    env = forceloco.make_env(robots, seed=seed, mode="eval", **(physics or {}))
     env.reset()
     if friction is not None:
         env.set_friction(friction)
@@ -80,9 +82,16 @@ def fall_details(commands: np.ndarray, fall_step: np.ndarray, dt: float) -> list
     return out
 
 
-def force(controller: Controller, robots: int, seconds: float, seed: int, progress: bool = True) -> dict:
+def force(
+    controller: Controller,
+    robots: int,
+    seconds: float,
+    seed: int,
+    progress: bool = True,
+    physics: dict | None = None,
+) -> dict:
     conditions = force_conditions()
-    env = forceloco.make_env(len(conditions) * robots, seed=seed, mode="eval")
+    env = forceloco.make_env(len(conditions) * robots, seed=seed, mode="eval", **(physics or {}))
     env.reset()
     env.set_force(np.repeat(conditions, robots, axis=0))
     env.set_command(np.zeros(3))
@@ -108,13 +117,16 @@ def check(
     true_estimates: bool = False,
     friction: float | None = None,
     progress: bool = True,
+    backend: str = "mujoco",
+    device: str = "cpu",
 ) -> dict:
     """Print and return the walking and force-estimation figures of a checkpoint
     (`true_estimates`: the actor gets the simulator's v and ξ, see `Controller`; `friction`:
     the walking test's coefficient instead of the eval env's)."""
     controller = Controller.load(path, true_estimates=true_estimates)
-    walk = walking(controller, robots, seconds, seed, friction, progress)
-    est = force(controller, force_robots, force_seconds, seed, progress)
+    physics = {"backend": backend, "device": device}
+    walk = walking(controller, robots, seconds, seed, friction, progress, physics)
+    est = force(controller, force_robots, force_seconds, seed, progress, physics)
     rmse = est["force_rmse_n"]
     worst = max(rmse.values()) if rmse else None
     result = {

@@ -7,6 +7,7 @@ numbers for this protocol) and ``series`` (traces for the figures).
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -39,6 +40,8 @@ class Settings:
     seconds: float = 30.0
     seed: int = 0
     progress: bool = True
+    backend: str = "mujoco"  # physics of the evaluation envs ("warp": MuJoCo Warp on `device`)
+    device: str = "cpu"
 
     def __post_init__(self):
         if self.robots < 1 or self.survival_robots < 1:
@@ -49,11 +52,13 @@ def _steps(seconds: float) -> int:
     return round(seconds / go1.CONTROL_DT)
 
 
-def _eval_env(n: int, seed: int, backend=None, robots: int | None = None) -> Go1Env:
-    """Eval env of n robots; with `robots`, consecutive blocks of that many share their random
-    streams (robot r of every condition draws alike: common random numbers)."""
+def _eval_env(n: int, s: Settings, backend=None, robots: int | None = None) -> Go1Env:
+    """Eval env of n robots on the settings' physics (or `backend`); with `robots`,
+    consecutive blocks of that many share their random streams (robot r of every condition
+    draws alike: common random numbers)."""
     keys = None if robots is None else np.tile(np.arange(robots), n // robots)
-    env = Go1Env(n, seed=seed, config=eval_config(), backend=backend, robot_keys=keys)
+    config = dataclasses.replace(eval_config(), backend=s.backend, device=s.device)
+    env = Go1Env(n, seed=s.seed, config=config, backend=backend, robot_keys=keys)
     env.reset()
     return env
 
@@ -84,7 +89,7 @@ def sweep_conditions(axes: str) -> np.ndarray:
 
 
 def _sweep(controller: Controller, conditions: np.ndarray, s: Settings) -> rollout.Rollout:
-    env = _eval_env(len(conditions) * s.robots, s.seed, robots=s.robots)
+    env = _eval_env(len(conditions) * s.robots, s, robots=s.robots)
     env.set_force(np.repeat(conditions, s.robots, axis=0))
     return rollout.run(env, controller, _steps(s.seconds), len(conditions), progress=s.progress)
 
@@ -145,7 +150,7 @@ def survival(controllers: dict[str, Controller], s: Settings) -> dict:
     r = s.survival_robots
     rows, summary = [], {}
     for method, ctl in controllers.items():
-        env = _eval_env(len(SURVIVAL) * r, s.seed, robots=r)
+        env = _eval_env(len(SURVIVAL) * r, s, robots=r)
         sign = np.random.default_rng(s.seed).choice([-1.0, 1.0], size=len(SURVIVAL) * r)
         forces = np.zeros((len(SURVIVAL) * r, 3))
         for c, (axis, magnitude) in enumerate(SURVIVAL):
@@ -168,7 +173,7 @@ def survival(controllers: dict[str, Controller], s: Settings) -> dict:
 def _timeline(controller: Controller, seconds: float, s: Settings, force_at, backend=None, command=None):
     """Standing robots (or a command schedule) under a force schedule `force_at(t) -> (3,)`,
     base frame, or a world-frame payload when it returns (vector, "world")."""
-    env = _eval_env(s.robots, s.seed, backend=backend)
+    env = _eval_env(s.robots, s, backend=backend)
     env.set_command(np.zeros(3))
 
     def schedule(step: int, env: Go1Env) -> None:
