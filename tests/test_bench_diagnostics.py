@@ -8,7 +8,6 @@ import pytest
 
 from forceloco.bench import kl, time_to_walk
 from forceloco.train import checkpoint
-from forceloco.train.run_folder import RunFolderError
 
 CHECKPOINT = Path(__file__).resolve().parents[1] / "checkpoints" / "ours"
 
@@ -29,15 +28,28 @@ def test_time_to_walk_trains_for_its_minutes_and_checks_each_saved_checkpoint(tm
     rows = json.loads(out.read_text())["rows"]
     assert rows == result["rows"] and len(rows) >= 3
     assert [r["minutes"] for r in rows] == sorted(r["minutes"] for r in rows)
-    assert rows[-1]["minutes"] >= 0.15 and rows[-1]["iteration"] > rows[0]["iteration"]
+    assert (
+        0.1 <= rows[-1]["minutes"] <= 0.15 and rows[-1]["iteration"] > rows[0]["iteration"]
+    )  # training time
     assert set(rows[0]) == {"minutes", "iteration", "samples", "E_vel", "falls", "force_rmse_worst"}
     assert out.with_suffix(".png").stat().st_size > 5_000
     # the saved checkpoints carry their training wall time: an existing run can be scored again
     picked = time_to_walk.from_run(tmp_path / "run", minutes=0.15, every=0.05)
     walls = [checkpoint.load(p["checkpoint"])["wall_s"] / 60 for p in picked]
     assert walls == sorted(set(walls)) and walls[-1] <= 0.15  # the newest one by each mark, once
-    with pytest.raises(RunFolderError, match="already holds checkpoints"):
-        time_to_walk.train_for(0.01, 0.01, tmp_path / "run", "smoke", 7)
+    # a second call continues the same run (bit for bit) and keeps the rows already checked
+    longer = time_to_walk.run(
+        minutes=0.25,
+        every=0.05,
+        preset="smoke",
+        robots=2,
+        seconds=1.0,
+        force_robots=1,
+        out=tmp_path / "run",
+        json_path=out,
+        label="t",
+    )
+    assert longer["rows"][:2] == rows[:2] and longer["rows"][-1]["minutes"] > rows[-1]["minutes"]
 
 
 def test_kl_attribution_steps_one_group_at_a_time(tmp_path):

@@ -13,24 +13,30 @@ from pathlib import Path
 from forceloco.bench.common import machine
 from forceloco.errors import UsageError
 from forceloco.train import checkpoint
-from forceloco.train.config import preset_config
-from forceloco.train.run_folder import RunFolderError
-from forceloco.train.runner import Runner
+from forceloco.train.config import config_from_dict, preset_config
+from forceloco.train.runner import Runner, newest_valid
 
 
 def train_for(minutes: float, every: float, run_dir: Path, preset: str, seed: int) -> list[dict]:
     """Train until `minutes` of wall time (env construction included) have passed; save a
     checkpoint whenever another `every` minutes have; return (minutes, iteration, samples,
-    path) of each saved checkpoint."""
+    path) of each saved checkpoint. A run folder that already holds checkpoints of this
+    benchmark is continued from its newest one (bit for bit), its clock from the training
+    wall time that checkpoint recorded."""
     start = time.perf_counter()
-    cfg = preset_config(preset, seed=seed, iterations=10**9, save_interval=10**9)
     if run_dir.exists() and any(run_dir.glob("model_*.pt")):
-        raise RunFolderError(f"{run_dir} already holds checkpoints; remove it or pass another --out")
-    runner = Runner(cfg, run_dir)
+        ckpt = newest_valid(run_dir)
+        runner = Runner(config_from_dict(ckpt["config"]), run_dir)
+        runner.restore(ckpt)
+        offset = ckpt["wall_s"] / 60.0
+    else:
+        runner = Runner(preset_config(preset, seed=seed, iterations=10**9, save_interval=10**9), run_dir)
+        offset = 0.0
     logger = runner.open_logger()
-    saved, mark = [], every
+    saved = []
+    mark = (offset // every + 1) * every
     try:
-        while (elapsed := (time.perf_counter() - start) / 60.0) < minutes:
+        while (elapsed := offset + (time.perf_counter() - start) / 60.0) < minutes:
             if elapsed >= mark:
                 saved.append(_saved(runner, elapsed))
                 mark += every
@@ -38,7 +44,7 @@ def train_for(minutes: float, every: float, run_dir: Path, preset: str, seed: in
             print(f"\r{elapsed:6.1f} min, iteration {runner.iteration}", end="", flush=True)
     finally:
         logger.close()
-    saved.append(_saved(runner, (time.perf_counter() - start) / 60.0))
+    saved.append(_saved(runner, offset + (time.perf_counter() - start) / 60.0))
     print()
     return saved
 
@@ -100,12 +106,12 @@ def run(
 
     json_path = json_path or (existing or out) / "time_to_walk.json"
     json_path.parent.mkdir(parents=True, exist_ok=True)  # fails now, not after the training
-    if existing is not None:
-        saved = from_run(existing, minutes, every)
-        cfg = checkpoint.load(saved[-1]["checkpoint"])["config"]
-        preset, seed = cfg["preset"], cfg["seed"]
-    else:
-        saved = train_for(minutes, every, out, preset, seed)
+    if existing is None:
+        train_for(minutes, every, out, preset, seed)
+        existing = out
+    saved = from_run(existing, minutes, every)
+    cfg = checkpoint.load(saved[-1]["checkpoint"])["config"]
+    preset, seed = cfg["preset"], cfg["seed"]
     result = {
         "benchmark": "time_to_walk",
         "label": label,
@@ -116,7 +122,13 @@ def run(
         "machine": machine(),
         "rows": [],
     }
+    done = {}
+    if json_path.is_file():  # a continued measurement keeps the rows already checked
+        done = {r["iteration"]: r for r in json.loads(json_path.read_text()).get("rows", [])}
     for row in saved:
+        if row["iteration"] in done:
+            result["rows"].append(done[row["iteration"]])
+            continue
         figures = check(
             Path(row["checkpoint"]), robots=robots, seconds=seconds, force_robots=force_robots, progress=False
         )
