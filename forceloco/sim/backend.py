@@ -85,6 +85,44 @@ class PhysicsBackend(Protocol):
         """Contact force (N, len(bodies), 3), N, world frame, on the given body ids."""
 
 
+class StateReadout:
+    """The readers every backend shares, over its (N, …) host arrays `_qpos`, `_qvel`,
+    `_actuator_force`, `_sensordata`, `_cfrc_ext`, `_xfrc`, `_friction` and its `index`."""
+
+    index: ModelIndex
+
+    def joint_pos(self) -> np.ndarray:
+        return self._qpos[:, self.index.qpos_adr]
+
+    def joint_vel(self) -> np.ndarray:
+        return self._qvel[:, self.index.dof_adr]
+
+    def joint_torque(self) -> np.ndarray:
+        return self._actuator_force  # actuators are created in canonical order
+
+    def foot_pos(self) -> np.ndarray:
+        return self._sensordata[:, self.index.foot_pos_sensor]
+
+    def foot_vel(self) -> np.ndarray:
+        return self._sensordata[:, self.index.foot_vel_sensor]
+
+    def foot_contact_force(self) -> np.ndarray:
+        # feet are massless bodies with nothing applied: cfrc_ext's force part is the contact
+        return self._cfrc_ext[:, self.index.foot_bodies, 3:]
+
+    def body_contact_force(self, bodies: np.ndarray) -> np.ndarray:
+        # cfrc_ext holds contact plus applied forces; only the base has an applied force
+        force = self._cfrc_ext[:, bodies, 3:]
+        applied = bodies == self.index.base_body
+        if applied.any():
+            force[:, applied] -= self._xfrc[:, self.index.base_body, None, :3]
+        return force
+
+    def friction(self) -> np.ndarray:
+        """Sliding friction of the floor per simulation, (N,)."""
+        return self._friction[:, self.index.floor_geom, 0]
+
+
 def make_backend(kind: str, num_envs: int, nthread: int = 0, device: str = "cpu") -> PhysicsBackend:
     """The physics backend `kind` ("mujoco": CPU batch; "warp": MuJoCo Warp on `device`)."""
     if kind == "mujoco":

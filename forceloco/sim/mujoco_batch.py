@@ -11,6 +11,7 @@ from mujoco.batch import Batch, SimulationError
 from forceloco.errors import UsageError
 from forceloco.robot import go1
 from forceloco.robot.model import ModelIndex, model_index, physics_model
+from forceloco.sim.backend import StateReadout
 
 #: Menagerie's foot contact: condim 6 with torsional and rolling friction coefficients
 MENAGERIE_FOOT_CONDIM = 6
@@ -20,7 +21,7 @@ MAX_ABS_QPOS = 1e3
 MAX_ABS_QVEL = 1e3
 
 
-class MujocoBatchBackend:
+class MujocoBatchBackend(StateReadout):
     """Go1 simulations stepped by `Batch.step(nstep=4, stage=mjSTAGE_VEL)`."""
 
     def __init__(self, num_envs: int, nthread: int = 0, model: mujoco.MjModel | None = None):
@@ -137,36 +138,5 @@ class MujocoBatchBackend:
             self._per_sim[name] = self.batch.expand(name)
         return self._per_sim[name]
 
-    def friction(self) -> np.ndarray:
-        """Sliding friction of the floor per simulation, (N,)."""
-        return self._friction[:, self.index.floor_geom, 0]
-
     def add_base_velocity(self, ids: np.ndarray, dv_world: np.ndarray) -> None:
         self._qvel[ids, :3] += dv_world
-
-    def joint_pos(self) -> np.ndarray:
-        return self._qpos[:, self.index.qpos_adr]
-
-    def joint_vel(self) -> np.ndarray:
-        return self._qvel[:, self.index.dof_adr]
-
-    def joint_torque(self) -> np.ndarray:
-        return self._actuator_force  # actuators are created in canonical order
-
-    def foot_pos(self) -> np.ndarray:
-        return self._sensordata[:, self.index.foot_pos_sensor]
-
-    def foot_vel(self) -> np.ndarray:
-        return self._sensordata[:, self.index.foot_vel_sensor]
-
-    def foot_contact_force(self) -> np.ndarray:
-        # feet are massless bodies with nothing applied: cfrc_ext's force part is the contact
-        return self._cfrc_ext[:, self.index.foot_bodies, 3:]
-
-    def body_contact_force(self, bodies: np.ndarray) -> np.ndarray:
-        # cfrc_ext holds contact plus applied forces; only the base has an applied force
-        force = self._cfrc_ext[:, bodies, 3:]
-        applied = bodies == self.index.base_body
-        if applied.any():
-            force[:, applied] -= self._xfrc[:, self.index.base_body, None, :3]
-        return force

@@ -22,6 +22,7 @@ import numpy as np
 from forceloco.errors import UsageError
 from forceloco.robot import go1
 from forceloco.robot.model import ModelIndex, model_index, physics_model
+from forceloco.sim.backend import StateReadout
 from forceloco.sim.mujoco_batch import MAX_ABS_QPOS, MAX_ABS_QVEL
 
 INSTALL_HINT = "pip install 'forceloco[gpu]'  (mujoco-warp 4.0.0, warp-lang)"
@@ -40,7 +41,7 @@ def _warp():
     return wp, mjw
 
 
-class MujocoWarpBackend:
+class MujocoWarpBackend(StateReadout):
     """Go1 worlds stepped by `mujoco_warp.step` on `device` ("cpu" or "cuda[:i]")."""
 
     def __init__(self, num_envs: int, device: str = "cpu", model: mujoco.MjModel | None = None):
@@ -81,31 +82,6 @@ class MujocoWarpBackend:
     def qvel(self) -> np.ndarray:
         self._state_dirty = True
         return self._qvel
-
-    def joint_pos(self) -> np.ndarray:
-        return self._qpos[:, self.index.qpos_adr]
-
-    def joint_vel(self) -> np.ndarray:
-        return self._qvel[:, self.index.dof_adr]
-
-    def joint_torque(self) -> np.ndarray:
-        return self._actuator_force
-
-    def foot_pos(self) -> np.ndarray:
-        return self._sensordata[:, self.index.foot_pos_sensor]
-
-    def foot_vel(self) -> np.ndarray:
-        return self._sensordata[:, self.index.foot_vel_sensor]
-
-    def foot_contact_force(self) -> np.ndarray:
-        return self._cfrc_ext[:, self.index.foot_bodies, 3:]
-
-    def body_contact_force(self, bodies: np.ndarray) -> np.ndarray:
-        force = self._cfrc_ext[:, bodies, 3:]
-        applied = bodies == self.index.base_body
-        if applied.any():
-            force[:, applied] -= self._xfrc[:, self.index.base_body, None, :3]
-        return force
 
     # ------------------------------------------------------------------ stepping
     def _push(self, name: str, values: np.ndarray) -> None:
@@ -162,9 +138,6 @@ class MujocoWarpBackend:
     def set_friction(self, ids: np.ndarray, mu: np.ndarray) -> None:
         self._friction[np.ix_(ids, self._friction_geoms, [0])] = np.asarray(mu)[:, None, None]
         self._model_dirty = True
-
-    def friction(self) -> np.ndarray:
-        return self._friction[:, self.index.floor_geom, 0]
 
     def set_pd_gains(self, ids: np.ndarray, kp: np.ndarray, kd: np.ndarray) -> None:
         self._per_world["actuator_gainprm"][ids, :, 0] = kp
