@@ -14,23 +14,17 @@ CHECKPOINT = Path(__file__).resolve().parents[1] / "checkpoints" / "ours"
 
 def test_time_to_walk_trains_for_its_minutes_and_checks_each_saved_checkpoint(tmp_path):
     out = tmp_path / "ttw.json"
-    result = time_to_walk.run(
-        minutes=0.15,
-        every=0.05,
-        preset="smoke",
-        robots=2,
-        seconds=1.0,
-        force_robots=1,
-        out=tmp_path / "run",
-        json_path=out,
-        label="t",
-    )
+    small = {"every": 0.05, "preset": "smoke", "robots": 2, "seconds": 1.0, "force_robots": 1}
+
+    def measure(minutes: float) -> dict:
+        return time_to_walk.run(minutes=minutes, out=tmp_path / "run", json_path=out, label="t", **small)
+
+    result = measure(0.15)
     rows = json.loads(out.read_text())["rows"]
     assert rows == result["rows"] and len(rows) >= 3
     assert [r["minutes"] for r in rows] == sorted(r["minutes"] for r in rows)
-    assert (
-        0.1 <= rows[-1]["minutes"] <= 0.15 and rows[-1]["iteration"] > rows[0]["iteration"]
-    )  # training time
+    assert 0.1 <= rows[-1]["minutes"] <= 0.15  # training time, env construction excluded
+    assert rows[-1]["iteration"] > rows[0]["iteration"]
     assert set(rows[0]) == {"minutes", "iteration", "samples", "E_vel", "falls", "force_rmse_worst"}
     assert out.with_suffix(".png").stat().st_size > 5_000
     # the saved checkpoints carry their training wall time: an existing run can be scored again
@@ -38,17 +32,7 @@ def test_time_to_walk_trains_for_its_minutes_and_checks_each_saved_checkpoint(tm
     walls = [checkpoint.load(p["checkpoint"])["wall_s"] / 60 for p in picked]
     assert walls == sorted(set(walls)) and walls[-1] <= 0.15  # the newest one by each mark, once
     # a second call continues the same run (bit for bit) and keeps the rows already checked
-    longer = time_to_walk.run(
-        minutes=0.25,
-        every=0.05,
-        preset="smoke",
-        robots=2,
-        seconds=1.0,
-        force_robots=1,
-        out=tmp_path / "run",
-        json_path=out,
-        label="t",
-    )
+    longer = measure(0.25)
     assert longer["rows"][:2] == rows[:2] and longer["rows"][-1]["minutes"] > rows[-1]["minutes"]
 
 
