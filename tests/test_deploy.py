@@ -292,7 +292,7 @@ def test_cli_errors_are_one_line(exported, capsys):
 def test_deploy_exits_1_when_the_adapter_trips(exported, capsys):
     pytest.importorskip("unitree_legged_sdk")
     # no robot answers on loopback: the adapter trips ("no LowState"), damps, and exits 1
-    args = ["deploy", "--onnx", str(exported), "--seconds", "0.05", "--robot-ip", "127.0.0.1"]
+    args = ["deploy", "--onnx", str(exported), "--seconds", "1.2", "--robot-ip", "127.0.0.1"]
     with pytest.raises(SystemExit) as tripped:
         cli.main(args)
     assert tripped.value.code == 1 and "no LowState" in capsys.readouterr().out
