@@ -11,63 +11,6 @@ import tyro
 from forceloco.bench.command import bench
 from forceloco.errors import ForcelocoError, MissingFileError, UsageError
 from forceloco.render.play import play
-from forceloco.train.config import Preset, Variant
-
-
-def train(
-    variant: Variant = "ours",
-    preset: Preset = "cpu",
-    envs: int | None = None,
-    iterations: int | None = None,
-    seed: int | None = None,
-    run_name: str | None = None,
-    resume: str | None = None,
-    init_from: Path | None = None,
-    env: Annotated[list[str], tyro.conf.UseAppendAction] = [],  # noqa: B006 (tyro reads the default)
-    log_root: Path = Path("logs"),
-    progress: bool = True,
-) -> None:
-    """Train a controller (PPO + estimation loss); checkpoints and logs go to logs/<run>/.
-
-    Args:
-        variant: ours (estimator), dr (current obs only), ia (VAE latent), oracle (true v, ξ).
-        preset: smoke (CI-sized), cpu (about an hour on 2 cores), paper (4096 × 24 × 2000).
-        envs: override the preset's number of parallel environments.
-        iterations: override the preset's iterations (with --resume: the new total).
-        seed: override the seed.
-        run_name: run folder name under --log-root (default <variant>_<preset>_s<seed>).
-        resume: continue this run (a folder name under --log-root, or a path).
-        init_from: start a new run from this checkpoint's networks, normalizers, optimizer,
-            curriculum and iteration counter, with its own envs and seed (so --envs may
-            differ); --iterations is then the total, counted from that run's start.
-        env: env config override KEY=VALUE (dotted keys, JSON values; repeat the flag), e.g.
-            --env commands.resample_s=5; with --resume, merged into the run's overrides.
-        log_root: where run folders live.
-        progress: show a progress bar.
-    """
-    from forceloco.config import parse_assignments
-    from forceloco.train.config import preset_config
-    from forceloco.train.run_folder import existing_run, run_folder
-    from forceloco.train.runner import resume as resume_run
-    from forceloco.train.runner import train as train_run
-
-    if resume is not None and init_from is not None:
-        raise UsageError("--resume continues a run, --init-from starts a new one: pass one of them")
-    if resume is not None:
-        last = resume_run(existing_run(log_root, resume), iterations, progress, parse_assignments(env))
-    else:
-        cfg = preset_config(
-            preset,
-            variant=variant,
-            num_envs=envs,
-            iterations=iterations,
-            seed=seed,
-            env=parse_assignments(env),
-            init_from=None if init_from is None else str(init_from),
-        )
-        run_dir = run_folder(log_root, run_name or f"{cfg.variant}_{cfg.preset}_s{cfg.seed}")
-        last = train_run(cfg, run_dir, progress)
-    print(f"last checkpoint: {last}")
 
 
 def check(
@@ -352,25 +295,31 @@ def viewer(
     run_viewer(_runtime(checkpoint, onnx), leash=leash, seconds=seconds, screenshot=screenshot)
 
 
-COMMANDS = {
-    "play": play,
-    "train": train,
-    "check": check,
-    "evaluate": evaluate,
-    "curves": curves,
-    "bench": bench,
-    "export": export,
-    "leash": leash,
-    "deploy": deploy,
-    "viewer": viewer,
-}
+def commands(args: list[str]) -> dict:
+    """The subcommands for this command line (train's flag defaults come from its --preset or
+    --resume)."""
+    from forceloco.train.command import command as train_command
+
+    return {
+        "play": play,
+        "train": train_command(args if args[:1] == ["train"] else []),
+        "check": check,
+        "evaluate": evaluate,
+        "curves": curves,
+        "bench": bench,
+        "export": export,
+        "leash": leash,
+        "deploy": deploy,
+        "viewer": viewer,
+    }
 
 
 def main(argv: list[str] | None = None) -> None:
     from forceloco.train.run_folder import TrainingStopped
 
+    args = sys.argv[1:] if argv is None else list(argv)
     try:
-        tyro.extras.subcommand_cli_from_dict(COMMANDS, args=argv, prog="forceloco")
+        tyro.extras.subcommand_cli_from_dict(commands(args), args=args, prog="forceloco")
     except TrainingStopped as stop:
         print(f"forceloco: {stop}", file=sys.stderr)
         raise SystemExit(128 + stop.signum) from None

@@ -122,22 +122,27 @@ def from_dict(config_type: type[C], data: dict[str, Any], where: str = "") -> C:
     return apply_overrides(config_type(), data, where)
 
 
-def parse_assignments(items: list[str]) -> dict[str, Any]:
-    """Nested overrides from KEY=VALUE strings with dotted keys, values kept as strings for
-    `apply_overrides` to type: ``["commands.resample_s=5"]`` → ``{"commands": {"resample_s": "5"}}``."""
+def changed_fields(base: Any, config: Any) -> dict[str, Any]:
+    """The fields in which `config` differs from `base` (same config type), as the nested dict
+    of new values that `apply_overrides(base, ...)` turns back into `config`."""
     out: dict[str, Any] = {}
-    for item in items:
-        key, sep, raw = item.partition("=")
-        if not sep or not key:
-            raise ConfigError(f"override {item!r} must look like KEY=VALUE (e.g. commands.resample_s=5)")
-        *parents, leaf = key.split(".")
-        node = out
-        for name in parents:
-            node = node.setdefault(name, {})
-            if not isinstance(node, dict):
-                raise ConfigError(f"override {item!r}: {name!r} is given both a value and sub-keys")
-        node[leaf] = raw
+    for f in dataclasses.fields(base):
+        old, new = getattr(base, f.name), getattr(config, f.name)
+        if dataclasses.is_dataclass(old):
+            if nested := changed_fields(old, new):
+                out[f.name] = nested
+        elif old != new:
+            out[f.name] = new
     return out
+
+
+def flag_names(changes: dict[str, Any], where: str = "") -> list[str]:
+    """Command-line flags of a nested change dict: ``{"ppo": {"lr_min": 1}}`` → ``["--ppo.lr-min"]``."""
+    names = []
+    for key, value in changes.items():
+        name = where + key.replace("_", "-")
+        names += flag_names(value, name + ".") if isinstance(value, dict) else [f"--{name}"]
+    return names
 
 
 def to_dict(config: Any) -> dict[str, Any]:

@@ -51,7 +51,7 @@ def test_only_the_projects_errors_become_one_line_messages(monkeypatch, capsys):
     def broken() -> None:
         raise ZeroDivisionError("a bug")
 
-    monkeypatch.setitem(cli_module.COMMANDS, "check", broken)
+    monkeypatch.setattr(cli_module, "check", broken)
     with pytest.raises(ZeroDivisionError):  # an internal bug keeps its traceback
         cli_module.main(["check"])
     with pytest.raises(SystemExit) as stop:

@@ -95,16 +95,13 @@ def test_slim_checkpoint_loads_for_inference_but_not_for_resume(ours_run, tmp_pa
 
 
 def test_env_overrides_are_typed_validated_and_reach_the_env(tmp_path):
-    from forceloco.config import ConfigError, parse_assignments
+    from forceloco.config import ConfigError
     from forceloco.train.runner import Runner
 
-    env = parse_assignments(["commands.resample_s=5", "disturbances.pushes=False", "episode_s=10"])
-    assert env == {"commands": {"resample_s": "5"}, "disturbances": {"pushes": "False"}, "episode_s": "10"}
+    env = {"commands": {"resample_s": "5"}, "disturbances": {"pushes": "False"}, "episode_s": "10"}
     cfg = preset_config("smoke", env=env)
     assert cfg.env.commands.resample_s == 5.0 and cfg.env.disturbances.pushes is False
     assert cfg.env.commands.standing_share == 0.15  # untouched fields keep their defaults
-    with pytest.raises(ConfigError, match="KEY=VALUE"):
-        parse_assignments(["resample_s"])
     runner = Runner(cfg, tmp_path / "run")
     assert runner.env.cfg.commands.resample_s == 5 and runner.env.max_steps == 500
     bad = {

@@ -11,14 +11,16 @@ from forceloco.env import layout
 from forceloco.errors import UsageError
 from forceloco.nets.context import VARIANTS, Context, Inputs
 from forceloco.nets.mlp import mlp
-from forceloco.nets.normalizer import FREEZE_AFTER, EmpiricalNormalizer
+from forceloco.nets.normalizer import EmpiricalNormalizer
 from forceloco.robot.go1 import NUM_JOINTS
 
 
 class ActorCritic(nn.Module):
-    """π_θ([ō; context]) → Gaussian over 12 actions (state-independent std), V_φ(s̄) → 1."""
+    """π_θ([ō; context]) → Gaussian over 12 actions (state-independent std), V_φ(s̄) → 1.
+    `freeze_after`: samples after which the normalizers stop updating (training passes
+    TrainConfig.freeze_normalizers_after; None: they never freeze)."""
 
-    def __init__(self, variant: str, init_std: float = 1.0, freeze_after: int = FREEZE_AFTER):
+    def __init__(self, variant: str, init_std: float = 1.0, freeze_after: int | None = None):
         super().__init__()
         if variant not in VARIANTS:
             raise UsageError(f"unknown variant {variant!r}; choose one of {', '.join(VARIANTS)}")

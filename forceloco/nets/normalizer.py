@@ -5,14 +5,14 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-FREEZE_AFTER = 20_000_000  # samples
 EPS = 0.01  # N(x) = (x − μ) / (σ + 0.01)
 
 
 class EmpiricalNormalizer(nn.Module):
-    """Tracks mean and std of its inputs (Chan's parallel update) until `until` samples."""
+    """Tracks mean and std of its inputs (Chan's parallel update) until `until` samples
+    (training sets it: TrainConfig.freeze_normalizers_after; None: never frozen)."""
 
-    def __init__(self, size: int, until: int = FREEZE_AFTER):
+    def __init__(self, size: int, until: int | None = None):
         super().__init__()
         self.until = until
         self.register_buffer("mean", torch.zeros(size))
@@ -25,7 +25,7 @@ class EmpiricalNormalizer(nn.Module):
 
     @property
     def frozen(self) -> bool:
-        return float(self.count) >= self.until
+        return self.until is not None and float(self.count) >= self.until
 
     @torch.no_grad()
     def update(self, x: torch.Tensor) -> None:

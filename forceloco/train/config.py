@@ -18,12 +18,15 @@ Preset = Literal["smoke", "cpu", "paper"]
 class TrainConfig:
     """One training run. Defaults are the paper's scale (4096 envs × 24 steps × 2000 iters)."""
 
+    #: ours (estimator), dr (current observation only), ia (VAE latent), oracle (true v, ξ)
     variant: Variant = "ours"
+    #: where the other defaults come from: smoke (CI-sized), cpu (the two-core recipe, ≈ 3.5 h),
+    #: paper (4096 envs × 24 steps × 2000 iterations, §IV-A)
     preset: Preset = "paper"
-    num_envs: int = 4096
-    steps_per_env: int = 24
-    iterations: int = 2000
-    seed: int = 1
+    num_envs: int = 4096  # parallel environments
+    steps_per_env: int = 24  # rollout steps per env and iteration
+    iterations: int = 2000  # PPO iterations (with --resume: the new total)
+    seed: int = 1  # seeds the envs, the networks and PPO's minibatches
     save_interval: int = 50  # iterations between checkpoints (the last one is always saved)
     freeze_normalizers_after: int = 20_000_000  # samples
     init_std: float = 1.0
