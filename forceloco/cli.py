@@ -10,54 +10,29 @@ import tyro
 
 from forceloco.bench.command import bench
 from forceloco.errors import ForcelocoError, MissingFileError, UsageError
+from forceloco.eval.settings import CheckSettings, Settings
 from forceloco.render.play import play
+
+CHECK_DEFAULTS, EVAL_DEFAULTS = CheckSettings(), Settings()  # tyro reads the defaults
 
 
 def check(
     checkpoint: Annotated[Path, tyro.conf.arg(help="checkpoint file or run/checkpoint folder")],
     /,
-    robots: int = 64,
-    seconds: float = 30.0,
-    force_robots: int = 16,
-    seed: int = 0,
+    settings: Annotated[CheckSettings, tyro.conf.arg(name="")] = CHECK_DEFAULTS,
     json: Path | None = None,
-    true_estimates: bool = False,
-    friction: float | None = None,
-    backend: Literal["mujoco", "warp"] = "mujoco",
-    device: str = "cpu",
 ) -> None:
     """Does a checkpoint walk (E_vel ≤ 0.2, no falls) and estimate force (RMSE ≤ 5 N at ±30 N)?
     Exits 1 when a check fails.
 
     Args:
-        robots: robots in the walking test.
-        seconds: walking test length, s.
-        force_robots: robots per force condition (±30 N along x, y, z).
-        seed: evaluation seed.
         json: also write the figures here.
-        true_estimates: diagnostic (ours): feed the actor the simulator's v and ξ instead of
-            the estimated ones, to tell estimation errors from policy errors.
-        friction: diagnostic: the walking test's feet-and-floor friction coefficient instead of
-            the evaluation's 0.7.
-        backend: physics backend of the test envs (warp: MuJoCo Warp).
-        device: with --backend warp: cpu or cuda.
     """
     from forceloco.eval.check import check as run
 
     if json is not None and not json.parent.is_dir():
         raise MissingFileError(f"--json {json}: folder {json.parent} does not exist")
-    result = run(
-        checkpoint,
-        robots,
-        seconds,
-        force_robots,
-        seed=seed,
-        json_path=json,
-        true_estimates=true_estimates,
-        friction=friction,
-        backend=backend,
-        device=device,
-    )
+    result = run(checkpoint, settings, json_path=json)
     if not all(result["pass"].values()):
         raise SystemExit(1)  # a failed check fails the command, so scripts and CI can gate on it
 
@@ -84,46 +59,22 @@ def evaluate(
         tyro.conf.arg(help="METHOD=PATH (repeat the flag), method one of ours, dr, ia, oracle"),
     ],
     protocol: list[Protocol] = ["all"],  # noqa: B006 (tyro reads the default)
-    robots: int = 8,
-    survival_robots: int = 32,
-    seconds: float = 30.0,
-    seed: int = 0,
+    settings: Annotated[Settings, tyro.conf.arg(name="")] = EVAL_DEFAULTS,
     out: Path = Path("out/eval"),
     resume: bool = False,
-    progress: bool = True,
-    backend: Literal["mujoco", "warp"] = "mujoco",
-    device: str = "cpu",
 ) -> None:
     """Run the paper's protocols (§IV-B–§IV-E) and write metrics.csv/json, figures and report.md.
 
     Args:
         checkpoint: one or more METHOD=PATH (file or run folder).
         protocol: which protocols (all = every one).
-        robots: robots per sweep condition (paper: 4096).
-        survival_robots: robots per survival case (paper: 1024).
-        seconds: rollout length of the sweeps and survival test, s.
-        seed: evaluation seed.
         out: output folder.
         resume: skip protocols whose results are already in --out.
-        progress: show progress bars.
-        backend: physics backend of the evaluation envs (warp: MuJoCo Warp; the 8.5 kg payload
-            trial always runs on the CPU batch backend).
-        device: with --backend warp: cpu or cuda.
     """
     from forceloco.eval.evaluate import ORDER, parse_checkpoints
     from forceloco.eval.evaluate import evaluate as run
-    from forceloco.eval.protocols import Settings
 
     names = list(ORDER) if "all" in protocol else list(protocol)
-    settings = Settings(
-        robots=robots,
-        survival_robots=survival_robots,
-        seconds=seconds,
-        seed=seed,
-        progress=progress,
-        backend=backend,
-        device=device,
-    )
     run(parse_checkpoints(checkpoint), names, settings, out, resume)
     print(f"wrote {out / 'report.md'}")
 

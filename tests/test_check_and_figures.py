@@ -7,6 +7,7 @@ import pytest
 from forceloco import cli
 from forceloco.bench import learn
 from forceloco.eval import check, figures
+from forceloco.eval.settings import CheckSettings
 from forceloco.train.config import preset_config
 from forceloco.train.runner import train
 
@@ -20,7 +21,8 @@ def smoke_run(tmp_path_factory):
 
 def test_check_reports_walking_and_force_figures(smoke_run, tmp_path, capsys):
     out = tmp_path / "check.json"
-    result = check.check(smoke_run, robots=4, seconds=1.0, force_robots=2, force_seconds=2.5, json_path=out)
+    quick = CheckSettings(robots=4, seconds=1.0, force_robots=2, force_seconds=2.5)
+    result = check.check(smoke_run, quick, json_path=out)
     assert json.loads(out.read_text())["variant"] == "ours"
     assert set(result["force"]["force_rmse_n"]) == {"+x", "-x", "+y", "-y", "+z", "-z"}
     # the standing-still reference under full-range commands is ≈ 0.69 (sqrt(1.417/3))
@@ -140,10 +142,11 @@ def test_check_walks_at_the_requested_friction(smoke_run, monkeypatch):
         original(self, mu, ids)
 
     monkeypatch.setattr(Go1Env, "set_friction", record)
-    result = check.check(smoke_run, robots=2, seconds=0.2, force_robots=1, force_seconds=0.1, friction=0.4)
+    quick = CheckSettings(robots=2, seconds=0.2, force_robots=1, force_seconds=0.1, friction=0.4)
+    result = check.check(smoke_run, quick)
     assert pinned == [0.4] and result["walking_friction"] == 0.4
     with pytest.raises(ValueError, match="friction"):
-        check.check(smoke_run, robots=2, seconds=0.2, friction=0.0)
+        CheckSettings(friction=0.0)
 
 
 def test_check_exits_1_when_a_check_fails_and_validates_json_first(smoke_run, tmp_path):

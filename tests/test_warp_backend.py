@@ -52,13 +52,13 @@ def test_menagerie_feet_are_refused_with_the_reason():
 def test_check_and_the_protocols_run_on_the_warp_backend(tmp_path):
     from forceloco.eval import check, protocols
     from forceloco.eval.controller import Controller
+    from forceloco.eval.settings import CheckSettings
     from forceloco.train.config import preset_config
     from forceloco.train.runner import train
 
     ckpt = train(preset_config("smoke"), tmp_path / "run", progress=False)
-    result = check.check(
-        ckpt, robots=2, seconds=0.2, force_robots=1, force_seconds=0.1, progress=False, backend="warp"
-    )
+    quick = CheckSettings(robots=2, seconds=0.2, force_robots=1, force_seconds=0.1, backend="warp")
+    result = check.check(ckpt, quick, progress=False)
     assert result["walking"]["falls"] >= 0
     settings = protocols.Settings(survival_robots=1, seconds=0.1, progress=False, backend="warp")
     ctl = Controller.load(ckpt)

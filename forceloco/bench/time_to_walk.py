@@ -103,6 +103,7 @@ def run(
     """Train `minutes` (or take the checkpoints of the `existing` run folder), check every
     saved checkpoint; JSON rows and a plot of E_vel."""
     from forceloco.eval.check import check
+    from forceloco.eval.settings import CheckSettings
 
     json_path = json_path or (existing or out) / "time_to_walk.json"
     json_path.parent.mkdir(parents=True, exist_ok=True)  # fails now, not after the training
@@ -129,9 +130,8 @@ def run(
         if row["iteration"] in done:
             result["rows"].append(done[row["iteration"]])
             continue
-        figures = check(
-            Path(row["checkpoint"]), robots=robots, seconds=seconds, force_robots=force_robots, progress=False
-        )
+        settings = CheckSettings(robots=robots, seconds=seconds, force_robots=force_robots)
+        figures = check(Path(row["checkpoint"]), settings, progress=False)
         rmse = figures["force"]["force_rmse_n"]
         result["rows"].append(
             {

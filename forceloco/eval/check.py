@@ -16,11 +16,13 @@ import numpy as np
 import forceloco
 from forceloco.eval import metrics, rollout
 from forceloco.eval.controller import Controller
+from forceloco.eval.settings import CheckSettings
 
 WALK_E_VEL_MAX = 0.2
 FORCE_RMSE_MAX = 5.0  # N
 FORCE_N = 30.0
 SETTLE_S = 2.0
+DEFAULTS = CheckSettings()
 
 
 def force_conditions() -> np.ndarray:
@@ -107,26 +109,15 @@ def force(
 
 
 def check(
-    path: Path,
-    robots: int = 64,
-    seconds: float = 30.0,
-    force_robots: int = 16,
-    force_seconds: float = 6.0,
-    seed: int = 0,
-    json_path: Path | None = None,
-    true_estimates: bool = False,
-    friction: float | None = None,
-    progress: bool = True,
-    backend: str = "mujoco",
-    device: str = "cpu",
+    path: Path, s: CheckSettings = DEFAULTS, json_path: Path | None = None, progress: bool = True
 ) -> dict:
-    """Print and return the walking and force-estimation figures of a checkpoint
-    (`true_estimates`: the actor gets the simulator's v and ξ, see `Controller`; `friction`:
-    the walking test's coefficient instead of the eval env's)."""
+    """Print and return the walking and force-estimation figures of a checkpoint (see
+    CheckSettings for the diagnostics `true_estimates` and `friction`)."""
+    true_estimates, friction, robots, seconds = s.true_estimates, s.friction, s.robots, s.seconds
     controller = Controller.load(path, true_estimates=true_estimates)
-    physics = {"backend": backend, "device": device}
-    walk = walking(controller, robots, seconds, seed, friction, progress, physics)
-    est = force(controller, force_robots, force_seconds, seed, progress, physics)
+    physics = {"backend": s.backend, "device": s.device}
+    walk = walking(controller, robots, seconds, s.seed, friction, progress, physics)
+    est = force(controller, s.force_robots, s.force_seconds, s.seed, progress, physics)
     rmse = est["force_rmse_n"]
     worst = max(rmse.values()) if rmse else None
     result = {

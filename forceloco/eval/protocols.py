@@ -9,16 +9,15 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
 from forceloco.env import Go1Env
 from forceloco.env.config import eval_config
 from forceloco.env.spatial import quat_to_rotmat, to_base
-from forceloco.errors import UsageError
 from forceloco.eval import metrics, rollout
 from forceloco.eval.controller import Controller
+from forceloco.eval.settings import Settings
 from forceloco.robot import go1
 from forceloco.robot.payload import PAYLOAD_MASS, payload_model
 from forceloco.sim.mujoco_batch import MujocoBatchBackend
@@ -29,23 +28,6 @@ SURVIVAL = (("x", 80.0), ("y", 60.0), ("z", 80.0))  # N, random sign per robot (
 TRANSIENT_FORCE = np.array([30.0, 20.0, -30.0])  # N, base frame, from t = 1 s (Fig. 9)
 PAYLOAD_FORCE = -49.0  # N: a 5 kg payload (Fig. 4)
 PULLS = (("x", -41.0), ("y", -45.0))  # N (Fig. 5)
-
-
-@dataclass(frozen=True)
-class Settings:
-    """Robots per condition and rollout length; the paper's counts are 4096 and 1024."""
-
-    robots: int = 8
-    survival_robots: int = 32
-    seconds: float = 30.0
-    seed: int = 0
-    progress: bool = True
-    backend: str = "mujoco"  # physics of the evaluation envs ("warp": MuJoCo Warp on `device`)
-    device: str = "cpu"
-
-    def __post_init__(self):
-        if self.robots < 1 or self.survival_robots < 1:
-            raise UsageError("--robots must be at least 1")
 
 
 def _steps(seconds: float) -> int:

@@ -1,0 +1,67 @@
+"""What an evaluation runs: robots, lengths, seed and physics of `forceloco check` and of the
+paper's protocols. Plain frozen dataclasses with no heavy imports: the CLI generates its
+flags from them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+from forceloco.errors import UsageError
+
+Backend = Literal["mujoco", "warp"]
+
+
+def _at_least_one(**counts: int) -> None:
+    for name, count in counts.items():
+        if count < 1:
+            raise UsageError(f"--{name.replace('_', '-')} must be at least 1, got {count}")
+
+
+def _positive(**lengths: float) -> None:
+    for name, seconds in lengths.items():
+        if not seconds > 0:
+            raise UsageError(f"--{name.replace('_', '-')} must be > 0 s, got {seconds}")
+
+
+@dataclass(frozen=True)
+class CheckSettings:
+    """`forceloco check`: a walking test over the full command ranges and a force test."""
+
+    robots: int = 64  # robots in the walking test
+    seconds: float = 30.0  # walking test length, s
+    force_robots: int = 16  # robots per force condition (±30 N along base x, y, z)
+    force_seconds: float = 6.0  # force test length, s (RMSE after the first 2 s)
+    seed: int = 0  # evaluation seed
+    #: diagnostic (ours): feed the actor the simulator's v and ξ instead of the estimated
+    #: ones, to tell estimation errors from policy errors
+    true_estimates: bool = False
+    #: diagnostic: the walking test's feet-and-floor friction coefficient instead of 0.7
+    friction: float | None = None
+    backend: Backend = "mujoco"  # physics of the test envs (warp: MuJoCo Warp on `device`)
+    device: str = "cpu"  # with backend warp: cpu or cuda
+
+    def __post_init__(self) -> None:
+        _at_least_one(robots=self.robots, force_robots=self.force_robots)
+        _positive(seconds=self.seconds, force_seconds=self.force_seconds)
+        if self.friction is not None and not self.friction > 0:
+            raise UsageError(f"--friction must be > 0, got {self.friction}")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The paper's protocols (§IV-B–§IV-E): robots per condition and rollout length."""
+
+    robots: int = 8  # robots per sweep condition (paper: 4096)
+    survival_robots: int = 32  # robots per survival case (paper: 1024)
+    seconds: float = 30.0  # rollout length of the sweeps and the survival test, s
+    seed: int = 0  # evaluation seed
+    progress: bool = True  # show progress bars
+    #: physics of the evaluation envs (warp: MuJoCo Warp on `device`; the 8.5 kg payload
+    #: trial always runs on the CPU batch backend)
+    backend: Backend = "mujoco"
+    device: str = "cpu"  # with backend warp: cpu or cuda
+
+    def __post_init__(self) -> None:
+        _at_least_one(robots=self.robots, survival_robots=self.survival_robots)
+        _positive(seconds=self.seconds)
