@@ -152,6 +152,8 @@ def deploy(
     command: tuple[float, float, float] | None = None,
     leash: LeashPath | None = None,
     payload: float = 0.0,
+    force: tuple[float, float, float] | None = None,
+    sweep: bool = False,
     seconds: float = 20.0,
     json: Path | None = None,
     robot_ip: str = "192.168.123.10",
@@ -169,6 +171,9 @@ def deploy(
         command: a fixed command v_x (m/s) v_y (m/s) ω_z (rad/s).
         leash: or leash guidance along this handle path (--sim only).
         payload: kg welded under the trunk (--sim only).
+        force: with --command, a constant force FX FY FZ (N, base frame) on the trunk (--sim).
+        sweep: --sim: walking (1 m/s) and standing under ±10/30/50 N along each base axis
+            and with no force, each --seconds long, in both physics; a table and its bars.
         seconds: how long, s.
         json: write the sim-to-sim figures here.
         robot_ip: the Go1's low-level address.
@@ -183,20 +188,18 @@ def deploy(
     if json is not None and not json.parent.is_dir():
         raise MissingFileError(f"--json {json}: folder {json.parent} does not exist")
     if sim:
-        from forceloco.deploy.trials import sim_to_sim, sim_to_sim_table
+        from forceloco.deploy.trials import simulated
 
-        if (command is None) == (leash is None):
-            raise UsageError("give either --command VX VY WZ or --leash PATH")
-        figures = sim_to_sim(runtime, seconds, None if command is None else list(command), leash, payload)
-        print(sim_to_sim_table(figures))
+        figures, text = simulated(runtime, seconds, command, leash, payload, force, sweep)
+        print(text)
         if json is not None:
             import json as json_lib
 
             json.write_text(json_lib.dumps(figures, indent=2) + "\n")
             print(f"wrote {json}")
         return
-    if leash is not None or payload:
-        raise UsageError("--leash and --payload are simulation scenarios; add --sim")
+    if leash is not None or payload or force is not None or sweep:
+        raise UsageError("--leash, --payload, --force and --sweep are simulation scenarios; add --sim")
     import numpy as np
 
     from forceloco.deploy.go1_adapter import AdapterConfig, CommandLog, Go1Adapter

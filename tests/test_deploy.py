@@ -326,3 +326,53 @@ def test_leash_video(exported, tmp_path):
     reader = imageio.get_reader(str(tmp_path / "leash.mp4"))
     assert reader.count_frames() == 63 and reader.get_data(0).shape == (360, 480, 3)  # 25 fps
     reader.close()
+
+
+def test_a_constant_base_frame_force_is_applied_at_the_com_and_logged_as_truth(exported):
+    """A known force in: the trunk gets rot·f at its centre of mass (no torque), and the
+    log's true force is f in the base frame on every tick, whatever the robot's attitude."""
+    from forceloco.deploy.single_robot import constant_force
+
+    sim = SimGo1("training", 0.005)
+    sim.data.qpos[3:7] = [np.cos(0.3), 0.0, 0.0, np.sin(0.3)]  # yawed 0.6 rad
+    force = np.array([30.0, -10.0, 5.0])
+    world, point = constant_force(force)(sim)
+    np.testing.assert_allclose(sim.rot.T @ world, force, atol=1e-12)
+    np.testing.assert_allclose(point, sim.data.xipos[sim.index.base_body])
+    assert constant_force(np.zeros(3)) is None
+    res = simulate(Runtime.load(exported), sim, 1.0, command=np.zeros(3), force_base=force)
+    np.testing.assert_allclose(res["force_true"], np.broadcast_to(force, res["force_true"].shape), atol=1e-9)
+    with pytest.raises(ValueError, match="three finite numbers"):
+        simulate(Runtime.load(exported), sim, 1.0, command=np.zeros(3), force_base=[np.nan, 0, 0])
+
+
+def test_force_sweep_covers_every_case_and_judges_the_menagerie_bars(exported, monkeypatch):
+    from forceloco.deploy import force_sweep
+
+    calls = []
+
+    def fake(runtime, seconds, command, force_base):  # RMSE = |F| / 10 N; walking bias 1 N x
+        calls.append((tuple(command), tuple(force_base)))
+        walking_no_load = command[0] > 0 and not force_base.any()
+        summary = {"force_rmse_n": float(np.abs(force_base).sum()) / 10.0, "e_vel": 0.05, "fell": False}
+        summary |= {f"force_bias_{a}_n": (1.0 if a == "x" and walking_no_load else 0.0) for a in "xyz"}
+        return {"training": summary, "menagerie": summary, "gap": {}}
+
+    monkeypatch.setattr(force_sweep, "sim_to_sim", lambda rt, s, c, force_base: fake(rt, s, c, force_base))
+    result = force_sweep.sweep(Runtime.load(exported), 1.0, progress=False)
+    assert len(calls) == len(set(calls)) == 2 * (1 + 3 * 2 * 3)  # 2 motions × (no load + 18)
+    summary = result["summary"]["menagerie"]
+    assert summary["worst_force_rmse_n"] == 5.0 and summary["walking_bias_n"] == [1.0, 0.0, 0.0]
+    assert result["pass"] == {"worst_force_rmse": False, "walking_bias": True, "no_falls": True}
+    assert "| walking | −50 N z | 5.00 | 5.00 |" in force_sweep.table(result)
+
+
+def test_deploy_sim_refuses_mixed_scenarios(exported, capsys):
+    for args, message in (
+        (["--sim", "--sweep", "--command", "1", "0", "0"], "--sweep sets its own"),
+        (["--sim", "--leash", "straight", "--force", "10", "0", "0"], "--force goes with --command"),
+        (["--force", "10", "0", "0"], "add --sim"),
+    ):
+        with pytest.raises(SystemExit) as stop:
+            cli.main(["deploy", "--onnx", str(exported), *args])
+        assert stop.value.code == 2 and message in capsys.readouterr().err

@@ -114,6 +114,14 @@ class Leash:
         return self.tether.force(self.path.handle(self.t, self.origin), attach), attach
 
 
+def constant_force(force_base: np.ndarray) -> Callable[[SimGo1], tuple[np.ndarray, np.ndarray]] | None:
+    """`SimGo1.tick`'s external force for a constant base-frame force (3,) N at the trunk's
+    centre of mass (None for no force)."""
+    if not np.any(force_base):
+        return None
+    return lambda sim: (sim.rot @ force_base, sim.data.xipos[sim.index.base_body].copy())
+
+
 def simulate(
     runtime: Runtime,
     sim: SimGo1,
@@ -121,14 +129,22 @@ def simulate(
     command: np.ndarray | None = None,
     leash: Leash | None = None,
     on_tick: Callable[[SimGo1, dict], None] | None = None,
+    force_base: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
-    """Run `seconds` of 50 Hz ticks under a fixed command (v_x, v_y, ω_z) or leash guidance.
+    """Run `seconds` of 50 Hz ticks under a fixed command (v_x, v_y, ω_z) or leash guidance;
+    `force_base`: with a fixed command, a constant force (3,) N in the base frame on the
+    trunk's centre of mass (the env's external force).
 
     Returns per-tick arrays (T, …): t, pos (3), yaw, velocity (3, true, base), yaw_rate,
     command (3), force_true (3, N base: tether pull plus payload weight), force_est (3),
     velocity_est (3), handle (3) when leashed, and `fell` (bool, first overturn time)."""
     if (command is None) == (leash is None):
         raise UsageError("give either a fixed command or a leash")
+    if force_base is not None and leash is not None:
+        raise UsageError("a constant force goes with a fixed command, not with the leash")
+    pushed = np.zeros(3) if force_base is None else np.asarray(force_base, dtype=float)
+    if pushed.shape != (3,) or not np.isfinite(pushed).all():
+        raise UsageError(f"the force is three finite numbers FX FY FZ in N, got {force_base}")
     sim.reset()
     runtime.reset()
     if leash is not None:
@@ -161,7 +177,7 @@ def simulate(
             "velocity": sim.base_velocity(),
             "yaw_rate": float(sim.data.qvel[5]),
             "command": cmd.copy(),
-            "force_true": rot.T @ (pull_world + weight),
+            "force_true": rot.T @ (pull_world + weight) + pushed,
             "force_est": out.force,
             "velocity_est": out.velocity,
             "handle": leash.path.handle(t, leash.origin) if leash is not None else np.full(3, np.nan),
@@ -170,7 +186,7 @@ def simulate(
             log.setdefault(key, []).append(value)
         if on_tick is not None:
             on_tick(sim, row)
-        sim.tick(out.q_des, leash.external if leash is not None else None)
+        sim.tick(out.q_des, leash.external if leash is not None else constant_force(pushed))
         if sim.overturned():
             fell = True
             break

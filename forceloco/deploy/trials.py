@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -33,7 +34,8 @@ def _wrap(angle: np.ndarray) -> np.ndarray:
 
 
 def summarize(result: dict[str, np.ndarray]) -> dict[str, float | bool]:
-    """Tracking score E_vel, mean force RMSE (N) and, when leashed, heading and path errors."""
+    """Tracking score E_vel, mean force RMSE (N), the estimate's bias per base axis (N: mean
+    of estimate − true) and, when leashed, heading and path errors."""
     after = result["t"] >= SETTLE_S
     seconds = float(result["t"][-1] + go1.CONTROL_DT)
     if not after.any():
@@ -50,6 +52,8 @@ def summarize(result: dict[str, np.ndarray]) -> dict[str, float | bool]:
             np.mean(metrics.d_force(result["force_est"][after, None], result["force_true"][after, None]))
         ),
     }
+    bias = (result["force_est"][after] - result["force_true"][after]).mean(axis=0)
+    summary.update({f"force_bias_{axis}_n": float(b) for axis, b in zip("xyz", bias, strict=True)})
     if "handle_path" in result:
         taut = after & (np.hypot(*result["force_true"][:, :2].T) > THRESHOLD)
         err = _wrap(result["heading_ref_true"] - result["yaw_unwrapped"])[taut]
@@ -182,15 +186,20 @@ def sim_to_sim(
     leash: PathName | None = None,
     payload_kg: float = 0.0,
     guidance: GuidanceConfig | None = None,
+    force_base: np.ndarray | None = None,
 ) -> dict[str, dict]:
     """The same runtime and scenario in the training physics and in Menagerie's contact
-    settings at dt 0.002 s (PD at 500 Hz); the summaries of both and their differences."""
+    settings at dt 0.002 s (PD at 500 Hz); the summaries of both and their differences.
+    `force_base`: a constant force (3,) N, base frame, on the trunk (with `command`)."""
     out: dict[str, dict] = {}
     for name, (contacts, dt) in PHYSICS.items():
         if leash is not None:
+            if force_base is not None:
+                raise UsageError("--force goes with --command, not with --leash")
             result = leash_trial(runtime, leash, seconds, contacts, dt, payload_kg, guidance=guidance)
         else:
-            result = simulate(runtime, SimGo1(contacts, dt, payload_kg), seconds, command=command)
+            sim = SimGo1(contacts, dt, payload_kg)
+            result = simulate(runtime, sim, seconds, command=command, force_base=force_base)
         out[name] = summarize(result)
     out["gap"] = {
         k: float(out["menagerie"][k]) - float(out["training"][k])
@@ -210,3 +219,36 @@ def sim_to_sim_table(figures: dict[str, dict]) -> str:
         lines.append(f"{key:24}" + "".join(f"{v:>{w}.3f}" for v, w in zip(row, (18, 20, 10), strict=True)))
     lines.append(f"{'fell':24}{figures['training']['fell']!s:>18}{figures['menagerie']['fell']!s:>20}")
     return "\n".join(lines)
+
+
+def simulated(
+    runtime: Runtime,
+    seconds: float,
+    command: Sequence[float] | None = None,
+    leash: PathName | None = None,
+    payload_kg: float = 0.0,
+    force_base: Sequence[float] | None = None,
+    sweep: bool = False,
+) -> tuple[dict, str]:
+    """`forceloco deploy --sim`: the force sweep, or one scenario (a fixed command, optionally
+    with a constant base-frame force, or a leash path) in both physics; figures and table."""
+    if sweep:
+        from forceloco.deploy import force_sweep
+
+        if command is not None or leash is not None or force_base is not None or payload_kg:
+            raise UsageError(
+                "--sweep sets its own commands and forces; drop --command, --leash, --force, --payload"
+            )
+        figures = force_sweep.sweep(runtime, seconds)
+        return figures, force_sweep.table(figures)
+    if (command is None) == (leash is None):
+        raise UsageError("give either --command VX VY WZ or --leash PATH (or --sweep)")
+    figures = sim_to_sim(
+        runtime,
+        seconds,
+        None if command is None else np.asarray(command, dtype=float),
+        leash,
+        payload_kg,
+        force_base=None if force_base is None else np.asarray(force_base, dtype=float),
+    )
+    return figures, sim_to_sim_table(figures)
