@@ -141,11 +141,15 @@ class Runtime:
 
     def observe(self, reading: Reading, command: np.ndarray) -> np.ndarray:
         """o_t (45,) float32 from a reading, the previous action and the command (v_x, v_y, ω_z)."""
+        return self._observe(reading, _vector("command", command, 3, finite=False))
+
+    def _observe(self, reading: Reading, command: np.ndarray) -> np.ndarray:
+        """`observe` with the command already a (3,) array."""
         fields = {
             "gyro": _vector("gyro", reading.gyro, 3, finite=False),
             "joint_pos": _vector("joint_pos", reading.joint_pos, go1.NUM_JOINTS, finite=False),
             "joint_vel": _vector("joint_vel", reading.joint_vel, go1.NUM_JOINTS, finite=False),
-            "command": _vector("command", command, 3, finite=False),
+            "command": command,
         }
         gravity = reading_gravity(reading)
         obs = policy_obs(
@@ -186,7 +190,7 @@ class Runtime:
         joint targets to the Go1's joint ranges and to MAX_TARGET_STEP from the last tick's."""
         command = _vector("command", command, 3)
         command = np.clip(command, -self.command_limits, self.command_limits)
-        obs = self.observe(reading, command)[None]  # validated: finite, (1, 45)
+        obs = self._observe(reading, command)[None]  # validated: finite, (1, 45)
         history = self.history.push(obs, None if self._started else np.ones(1, dtype=bool))
         self._started = True
         out = self._run(obs, history)

@@ -53,27 +53,14 @@ class Go1Renderer:
         self.data.qpos[:] = qpos
         mujoco.mj_forward(self.model, self.data)
         self._renderer.update_scene(self.data, camera=self.camera)
+        scene = self._renderer.scene
         start = self.data.xpos[self.model.body("trunk").id] + ARROW_LIFT
         for force, rgba in ((force_world, ARROW_RGBA), (estimate_world, ESTIMATE_RGBA)):
-            if force is not None and np.linalg.norm(force) > 1e-3:
-                self._add_arrow(start, start + ARROW_M_PER_N * np.asarray(force), rgba)
+            if force is not None:
+                add_force_arrow(scene, start, force, rgba)
         if tether is not None:
-            self._add_connector(mujoco.mjtGeom.mjGEOM_CAPSULE, 0.004, *tether, TETHER_RGBA)
+            add_connector(scene, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.004, *tether, TETHER_RGBA)
         return self._renderer.render()
-
-    def _add_arrow(self, start: np.ndarray, end: np.ndarray, rgba: np.ndarray) -> None:
-        self._add_connector(mujoco.mjtGeom.mjGEOM_ARROW, 0.012, start, end, rgba)
-
-    def _add_connector(
-        self, kind, width: float, start: np.ndarray, end: np.ndarray, rgba: np.ndarray
-    ) -> None:
-        scene = self._renderer.scene
-        if scene.ngeom >= scene.maxgeom:
-            return
-        geom = scene.geoms[scene.ngeom]
-        mujoco.mjv_initGeom(geom, kind, np.zeros(3), np.zeros(3), np.eye(3).ravel(), rgba)
-        mujoco.mjv_connector(geom, kind, width, np.asarray(start, float), np.asarray(end, float))
-        scene.ngeom += 1
 
     def close(self) -> None:
         self._renderer.close()
@@ -83,6 +70,27 @@ class Go1Renderer:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def add_connector(
+    scene: mujoco.MjvScene, kind, width: float, start: np.ndarray, end: np.ndarray, rgba: np.ndarray
+) -> None:
+    """Append a connector geom (`kind`: arrow, capsule) from `start` to `end` (world, m) to
+    `scene`, if it has room."""
+    if scene.ngeom >= scene.maxgeom:
+        return
+    geom = scene.geoms[scene.ngeom]
+    mujoco.mjv_initGeom(geom, kind, np.zeros(3), np.zeros(3), np.eye(3).ravel(), rgba)
+    mujoco.mjv_connector(geom, kind, width, np.asarray(start, float), np.asarray(end, float))
+    scene.ngeom += 1
+
+
+def add_force_arrow(scene: mujoco.MjvScene, start: np.ndarray, force: np.ndarray, rgba: np.ndarray) -> None:
+    """A force (3,) N, world frame, as an arrow of ARROW_M_PER_N m per N from `start` (skipped
+    below 1 mN)."""
+    force = np.asarray(force, dtype=float)
+    if np.linalg.norm(force) > 1e-3:
+        add_connector(scene, mujoco.mjtGeom.mjGEOM_ARROW, 0.012, start, start + ARROW_M_PER_N * force, rgba)
 
 
 def write_video(path: Path, frames: list[np.ndarray], fps: float) -> None:

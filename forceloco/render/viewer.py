@@ -25,7 +25,7 @@ from forceloco.deploy.runtime import Runtime
 from forceloco.deploy.single_robot import SimGo1
 from forceloco.interaction.guidance import Guidance, GuidanceConfig
 from forceloco.render import RenderError
-from forceloco.render.scene import ARROW_LIFT, ARROW_M_PER_N, ARROW_RGBA, ESTIMATE_RGBA
+from forceloco.render.scene import ARROW_LIFT, ARROW_RGBA, ESTIMATE_RGBA, add_force_arrow
 from forceloco.robot import go1
 
 PAYLOAD_KG = 5.0
@@ -93,15 +93,6 @@ def overlay(state: ViewerState, leash: bool, human_base: np.ndarray, estimate: n
     return [(mujoco.mjtFontScale.mjFONTSCALE_150, mujoco.mjtGridPos.mjGRID_TOPLEFT, left, right)]
 
 
-def _arrow(scene: mujoco.MjvScene, start: np.ndarray, force: np.ndarray, rgba: np.ndarray) -> None:
-    if scene.ngeom >= scene.maxgeom or np.linalg.norm(force) < 1e-3:
-        return
-    geom = scene.geoms[scene.ngeom]
-    mujoco.mjv_initGeom(geom, mujoco.mjtGeom.mjGEOM_ARROW, np.zeros(3), np.zeros(3), np.eye(3).ravel(), rgba)
-    mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_ARROW, 0.012, start, start + ARROW_M_PER_N * force)
-    scene.ngeom += 1
-
-
 def run_viewer(
     runtime: Runtime,
     leash: bool = False,
@@ -155,8 +146,8 @@ def run_viewer(
                 scene = handle.user_scn
                 scene.ngeom = 0
                 start = sim.data.xpos[base] + ARROW_LIFT
-                _arrow(scene, start, rot @ applied_base, ARROW_RGBA)
-                _arrow(scene, start, rot @ estimate, ESTIMATE_RGBA)
+                add_force_arrow(scene, start, rot @ applied_base, ARROW_RGBA)
+                add_force_arrow(scene, start, rot @ estimate, ESTIMATE_RGBA)
             handle.set_texts(overlay(state, leash, applied_base, estimate, t))  # takes the lock itself
             if time.perf_counter() - last_sync >= 1.0 / fps:
                 handle.sync()  # draws, then replaces xfrc_applied by the mouse perturbation
@@ -184,16 +175,8 @@ def run_viewer(
 
 
 def _screenshot(sim: SimGo1, path: Path) -> None:
-    """A frame of the final state from a tracking camera (offscreen, through the same GL)."""
-    from forceloco.render.scene import write_png
+    """A frame of the final state, rendered as `forceloco play` renders (offscreen, same GL)."""
+    from forceloco.render.scene import Go1Renderer, write_png
 
-    renderer = mujoco.Renderer(sim.model, height=480, width=640)
-    try:
-        camera = mujoco.MjvCamera()
-        camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
-        camera.trackbodyid = sim.index.base_body
-        camera.distance, camera.elevation, camera.azimuth = 1.4, -20.0, 135.0
-        renderer.update_scene(sim.data, camera=camera)
-        write_png(path, renderer.render())
-    finally:
-        renderer.close()
+    with Go1Renderer(width=640, height=480) as renderer:
+        write_png(path, renderer.frame(sim.data.qpos))

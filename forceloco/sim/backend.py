@@ -123,6 +123,41 @@ class StateReadout:
         return self._friction[:, self.index.floor_geom, 0]
 
 
+class ModelWriters:
+    """The per-simulation model fields every backend sets (domain randomization), through
+    its `_model_field(name)`: the (N, …) per-simulation copy of a model field, marked as
+    changed for the next step."""
+
+    index: ModelIndex
+
+    def _model_field(self, name: str) -> np.ndarray:
+        raise NotImplementedError
+
+    @property
+    def _contact_geoms(self) -> np.ndarray:
+        """Feet and floor: MuJoCo mixes a contact's friction (the larger) and solref from both
+        geoms, so both get the value (Table III)."""
+        return np.append(self.index.foot_geoms, self.index.floor_geom)
+
+    def set_friction(self, ids: np.ndarray, mu: np.ndarray) -> None:
+        """Sliding friction of feet and floor (len(ids),)."""
+        self._model_field("geom_friction")[np.ix_(ids, self._contact_geoms, [0])] = np.asarray(mu)[
+            :, None, None
+        ]
+
+    def set_pd_gains(self, ids: np.ndarray, kp: np.ndarray, kd: np.ndarray) -> None:
+        """Position-actuator gains (len(ids), 12): kp N·m/rad, kd N·m·s/rad."""
+        gain, bias = self._model_field("actuator_gainprm"), self._model_field("actuator_biasprm")
+        gain[ids, :, 0] = kp
+        bias[ids, :, 1] = -kp
+        bias[ids, :, 2] = -kd
+
+    def set_contact_timeconst(self, ids: np.ndarray, timeconst: np.ndarray) -> None:
+        """Contact stiffness of feet and floor: solref time constant (len(ids),), s."""
+        solref = self._model_field("geom_solref")
+        solref[np.ix_(ids, self._contact_geoms, [0])] = np.asarray(timeconst)[:, None, None]
+
+
 def make_backend(kind: str, num_envs: int, nthread: int = 0, device: str = "cpu") -> PhysicsBackend:
     """The physics backend `kind` ("mujoco": CPU batch; "warp": MuJoCo Warp on `device`)."""
     if kind == "mujoco":

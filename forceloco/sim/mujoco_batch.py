@@ -11,7 +11,7 @@ from mujoco.batch import Batch, SimulationError
 from forceloco.errors import UsageError
 from forceloco.robot import go1
 from forceloco.robot.model import ModelIndex, model_index, physics_model
-from forceloco.sim.backend import StateReadout
+from forceloco.sim.backend import ModelWriters, StateReadout
 
 #: Menagerie's foot contact: condim 6 with torsional and rolling friction coefficients
 MENAGERIE_FOOT_CONDIM = 6
@@ -21,7 +21,7 @@ MAX_ABS_QPOS = 1e3
 MAX_ABS_QVEL = 1e3
 
 
-class MujocoBatchBackend(StateReadout):
+class MujocoBatchBackend(StateReadout, ModelWriters):
     """Go1 simulations stepped by `Batch.step(nstep=4, stage=mjSTAGE_VEL)`."""
 
     def __init__(self, num_envs: int, nthread: int = 0, model: mujoco.MjModel | None = None):
@@ -37,9 +37,8 @@ class MujocoBatchBackend(StateReadout):
         self._sensordata = b.bind("sensordata")
         self._cfrc_ext = b.bind("cfrc_ext")
         self._actuator_force = b.bind("actuator_force")
-        self._friction = b.expand("geom_friction")
-        self._friction_geoms = np.append(self.index.foot_geoms, self.index.floor_geom)
-        self._per_sim: dict[str, np.ndarray] = {}
+        self._per_sim: dict[str, np.ndarray] = {"geom_friction": b.expand("geom_friction")}
+        self._friction = self._per_sim["geom_friction"]
         self.physics_s = 0.0  # wall time spent inside Batch.step, s (for the training benchmark)
         self._warnings = np.zeros(num_envs, dtype=np.int64)
         self._all = np.arange(num_envs)
@@ -82,17 +81,12 @@ class MujocoBatchBackend(StateReadout):
         failed |= ~(np.abs(self._qvel) < MAX_ABS_QVEL).all(axis=1)
         return failed
 
-    def set_friction(self, ids: np.ndarray, mu: np.ndarray) -> None:
-        # MuJoCo takes the larger friction of two geoms: set it on both feet and floor (Table III)
-        self._friction[np.ix_(ids, self._friction_geoms, [0])] = np.asarray(mu)[:, None, None]
-
     #: MjData fields that fix what the next step computes (MuJoCo's integration state)
     STATE_FIELDS = ("qpos", "qvel", "act", "ctrl", "qacc_warmstart", "qfrc_applied", "xfrc_applied", "time")
 
     def state_dict(self) -> dict[str, np.ndarray]:
         """Every simulation's integration state and per-simulation model fields (copies)."""
         state = {f"data.{name}": self.batch.bind(name).copy() for name in self.STATE_FIELDS}
-        state["model.geom_friction"] = self._friction.copy()
         state.update({f"model.{name}": v.copy() for name, v in self._per_sim.items()})
         return state
 
@@ -100,40 +94,25 @@ class MujocoBatchBackend(StateReadout):
         """Restore `state_dict()`: the next step continues exactly where it was taken."""
         for key, value in state.items():
             kind, name = key.split(".", 1)
-            target = (
-                self.batch.bind(name)
-                if kind == "data"
-                else (self._friction if name == "geom_friction" else self._expanded(name))
-            )
+            target = self.batch.bind(name) if kind == "data" else self._model_field(name)
             if target.shape != value.shape:
                 raise UsageError(f"saved {key} has shape {value.shape}, this backend {target.shape}")
             target[...] = value
         self.batch.forward(self._all, stage=mujoco.mjtStage.mjSTAGE_VEL)
         self._warnings = self.batch.warning[:, :, 0].sum(axis=1)  # this process's own counters
 
-    def set_pd_gains(self, ids: np.ndarray, kp: np.ndarray, kd: np.ndarray) -> None:
-        """Position-actuator gains (len(ids), 12): kp N·m/rad, kd N·m·s/rad."""
-        gain, bias = self._expanded("actuator_gainprm"), self._expanded("actuator_biasprm")
-        gain[ids, :, 0] = kp
-        bias[ids, :, 1] = -kp
-        bias[ids, :, 2] = -kd
-
-    def set_contact_timeconst(self, ids: np.ndarray, timeconst: np.ndarray) -> None:
-        """Contact stiffness of feet and floor: solref time constant (len(ids),), s."""
-        solref = self._expanded("geom_solref")
-        solref[np.ix_(ids, self._friction_geoms, [0])] = np.asarray(timeconst)[:, None, None]
-
     def use_menagerie_feet(self, ids: np.ndarray) -> None:
         """Menagerie's foot contacts in sims `ids`: condim 6, torsional and rolling friction,
         elliptic friction cone."""
         if len(ids) == 0:
             return
-        self._expanded("geom_condim")[np.ix_(ids, self.index.foot_geoms)] = MENAGERIE_FOOT_CONDIM
-        self._friction[np.ix_(ids, self._friction_geoms, [1, 2])] = MENAGERIE_FOOT_FRICTION
-        self._expanded("opt.cone")[ids] = mujoco.mjtCone.mjCONE_ELLIPTIC
+        self._model_field("geom_condim")[np.ix_(ids, self.index.foot_geoms)] = MENAGERIE_FOOT_CONDIM
+        self._friction[np.ix_(ids, self._contact_geoms, [1, 2])] = MENAGERIE_FOOT_FRICTION
+        self._model_field("opt.cone")[ids] = mujoco.mjtCone.mjCONE_ELLIPTIC
 
-    def _expanded(self, name: str) -> np.ndarray:
-        """Per-simulation copy of a model field, made on first use (unexpanded fields are shared)."""
+    def _model_field(self, name: str) -> np.ndarray:
+        """Per-simulation copy of a model field, made on first use (unexpanded fields are shared;
+        Batch.step reads the copies in place)."""
         if name not in self._per_sim:
             self._per_sim[name] = self.batch.expand(name)
         return self._per_sim[name]

@@ -22,7 +22,7 @@ import numpy as np
 from forceloco.errors import UsageError
 from forceloco.robot import go1
 from forceloco.robot.model import ModelIndex, model_index, physics_model
-from forceloco.sim.backend import StateReadout
+from forceloco.sim.backend import ModelWriters, StateReadout
 from forceloco.sim.mujoco_batch import MAX_ABS_QPOS, MAX_ABS_QVEL
 
 INSTALL_HINT = "pip install 'forceloco[gpu]'  (mujoco-warp 4.0.0, warp-lang)"
@@ -41,7 +41,7 @@ def _warp():
     return wp, mjw
 
 
-class MujocoWarpBackend(StateReadout):
+class MujocoWarpBackend(StateReadout, ModelWriters):
     """Go1 worlds stepped by `mujoco_warp.step` on `device` ("cpu" or "cuda[:i]")."""
 
     def __init__(self, num_envs: int, device: str = "cpu", model: mujoco.MjModel | None = None):
@@ -67,7 +67,6 @@ class MujocoWarpBackend(StateReadout):
         self._actuator_force = np.tile(data.actuator_force, (n, 1))
         self._per_world = {name: np.tile(getattr(self.model, name), (n, 1, 1)) for name in PER_WORLD}
         self._friction = self._per_world["geom_friction"]
-        self._friction_geoms = np.append(self.index.foot_geoms, self.index.floor_geom)
         self._state_dirty = False
         self._model_dirty = False
         self.physics_s = 0.0
@@ -135,20 +134,9 @@ class MujocoWarpBackend(StateReadout):
             self._push("qacc_warmstart", warmstart)
 
     # ------------------------------------------------------------------ per-world model fields
-    def set_friction(self, ids: np.ndarray, mu: np.ndarray) -> None:
-        self._friction[np.ix_(ids, self._friction_geoms, [0])] = np.asarray(mu)[:, None, None]
-        self._model_dirty = True
-
-    def set_pd_gains(self, ids: np.ndarray, kp: np.ndarray, kd: np.ndarray) -> None:
-        self._per_world["actuator_gainprm"][ids, :, 0] = kp
-        self._per_world["actuator_biasprm"][ids, :, 1] = -kp
-        self._per_world["actuator_biasprm"][ids, :, 2] = -kd
-        self._model_dirty = True
-
-    def set_contact_timeconst(self, ids: np.ndarray, timeconst: np.ndarray) -> None:
-        solref = self._per_world["geom_solref"]
-        solref[np.ix_(ids, self._friction_geoms, [0])] = np.asarray(timeconst)[:, None, None]
-        self._model_dirty = True
+    def _model_field(self, name: str) -> np.ndarray:
+        self._model_dirty = True  # uploaded before the next step
+        return self._per_world[name]
 
     def use_menagerie_feet(self, ids: np.ndarray) -> None:
         if len(ids):
