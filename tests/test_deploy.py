@@ -158,14 +158,14 @@ def test_runtime_observation_matches_the_env(eval_env_factory):
         obs = env.step(rng.uniform(-1, 1, size=(1, 12)))[0]
     b = env.backend
     rt = Runtime(Recorder(), deploy_layout("ours", True, "", "", LIMITS))
-    rt.last_action = env.actions[0].copy()
+    rt.last_action = env.state.actions[0].copy()
     r = Reading(
         joint_pos=b.joint_pos()[0], joint_vel=b.joint_vel()[0], gyro=b.qvel[0, 3:6], quaternion=b.qpos[0, 3:7]
     )
-    np.testing.assert_allclose(rt.observe(r, env.command[0]), obs["policy"][0], atol=1e-5)
+    np.testing.assert_allclose(rt.observe(r, env.state.command[0]), obs["policy"][0], atol=1e-5)
     g = obs["policy"][0, 3:6]
     rg = Reading(joint_pos=r.joint_pos, joint_vel=r.joint_vel, gyro=r.gyro, gravity=g)
-    np.testing.assert_allclose(rt.observe(rg, env.command[0]), obs["policy"][0], atol=1e-5)
+    np.testing.assert_allclose(rt.observe(rg, env.state.command[0]), obs["policy"][0], atol=1e-5)
 
 
 @pytest.mark.parametrize(

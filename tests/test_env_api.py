@@ -70,7 +70,7 @@ def test_history_refilled_for_reset_envs_only(eval_env_factory):
     zero = np.zeros((2, 12))
     for _ in range(4):
         env.step(zero)
-    env.episode_step[1] = 0  # env 1 runs one step behind
+    env.state.episode_step[1] = 0  # env 1 runs one step behind
     obs, _, done, info = env.step(zero)
     assert done.tolist() == [True, False]
     assert info["time_outs"].tolist() == [True, False] and not info["terminated"].any()
@@ -283,10 +283,10 @@ def test_reversals_reach_the_env_schedule():
         32, seed=2, mode="train", nthread=1, commands={"reversal_share": 1.0, "resample_s": 0.1}
     )
     env.reset()
-    before = env.command.copy()
+    before = env.state.command.copy()
     for _ in range(5):  # the 0.1 s period: one resample
         env.step(np.zeros((32, 12)))
-    after = env.command
+    after = env.state.command
     moved = np.any(before != after, axis=1) & np.any(before[:, :2] != 0, axis=1)
     assert moved.any()
     ratio = after[moved, 2] / before[moved, 2]

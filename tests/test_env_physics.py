@@ -38,7 +38,7 @@ def test_contact_forces_balance_pinned_force(eval_env_factory, force, feet_only)
     if feet_only:
         np.testing.assert_array_less(np.abs(feet - expected), tolerance)
     np.testing.assert_allclose(env.observation["targets"][:, 3:], np.tile(force, (2, 1)), atol=1e-5)
-    assert env.episode_step.min() == 150  # nobody fell
+    assert env.state.episode_step.min() == 150  # nobody fell
 
 
 def test_label_is_base_frame_when_yawed(eval_env_factory):
@@ -102,5 +102,5 @@ def test_diverged_sim_is_reset_without_touching_others(eval_env_factory):
     assert info["diverged"] == 1 and done.tolist() == [False, True, False]
     assert info["terminated"][1] and not info["time_outs"][1]
     assert np.isfinite(env.backend.qpos).all() and np.isfinite(reward).all()
-    assert env.episode_step[1] == 0 and env.diverged_total == 1
+    assert env.state.episode_step[1] == 0 and env.diverged_total == 1
     np.testing.assert_array_equal(env.backend.qpos[[0, 2]], twin.backend.qpos[[0, 2]])

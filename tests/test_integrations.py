@@ -29,7 +29,7 @@ def test_on_policy_runner_trains_on_the_adapter(tmp_path, variant):
     assert runner.current_learning_iteration == 2
     assert list(tmp_path.glob("model_*.pt"))
     env.episode_length_buf = env.episode_length_buf * 0 + 5  # the runner's setter writes into the env
-    assert np.all(env.env.episode_step == 5)
+    assert np.all(env.env.state.episode_step == 5)
 
 
 def test_ours_is_refused_with_the_reason():

@@ -25,6 +25,7 @@ from forceloco.env.spatial import (
     yaw,
     yaw_quat,
 )
+from forceloco.env.state import EnvState
 from forceloco.env.terminations import fallen, overturned, timed_out
 from forceloco.errors import UsageError
 from forceloco.robot import go1
@@ -42,33 +43,6 @@ def _finite(name: str, value) -> np.ndarray:
 
 
 ACTION_CLIP = 100.0  # |a| bound, legged_gym's clip_actions
-
-#: per-env arrays the env carries from step to step (saved and restored with `state_dict`)
-STATE_ARRAYS = (
-    "actions",
-    "last_actions",
-    "last_joint_vel",
-    "command",
-    "force_base",
-    "force_pinned",
-    "command_pinned",
-    "friction_pinned",
-    "episode_step",
-    "air_time",
-    "last_contact",
-    "tracking_sum",
-)
-#: the per-env arrays that start from zero with every episode (the rest are pins, commands and
-#: forces, which a reset resamples or keeps)
-EPISODE_ARRAYS = (
-    "actions",
-    "last_actions",
-    "last_joint_vel",
-    "air_time",
-    "last_contact",
-    "episode_step",
-    "tracking_sum",
-)
 
 
 class Go1Env:
@@ -121,19 +95,7 @@ class Go1Env:
         self._push_timer = Schedule(n, push_period, rng, stagger)
         self.backend.use_menagerie_feet(menagerie_envs(rng, n, self.cfg.randomization))
 
-        self.actions = np.zeros((n, go1.NUM_JOINTS))
-        self.last_actions = np.zeros((n, go1.NUM_JOINTS))
-        self.last_joint_vel = np.zeros((n, go1.NUM_JOINTS))
-        self.command = np.zeros((n, 3))
-        self.force_base = np.zeros((n, 3))
-        self.force_pinned = np.zeros(n, dtype=bool)
-        self.command_pinned = np.zeros(n, dtype=bool)
-        self.friction_pinned = np.zeros(n, dtype=bool)
-        self.episode_step = np.zeros(n, dtype=np.int64)
-        self.air_time = np.zeros((n, len(go1.LEGS)))
-        self.last_contact = np.zeros((n, len(go1.LEGS)), dtype=bool)
-        self.episode_sums = {name: np.zeros(n) for name in self.rewards.weights}
-        self.tracking_sum = np.zeros(n)
+        self.state = EnvState.zeros(n, list(self.rewards.weights))
         self.history = History(n)
         self.diverged_total = 0
         self._obs: Obs | None = None
@@ -144,7 +106,7 @@ class Go1Env:
         self._reset_envs(self._all)
         if self.cfg.stagger_start:
             rng = self.random.for_ids(self._all)
-            self.episode_step[:] = rng.integers(0, self.max_steps, size=self.num_envs)
+            self.state.episode_step[:] = rng.integers(0, self.max_steps, size=self.num_envs)
         self._obs = self._observe(np.ones(self.num_envs, dtype=bool))
         return self._obs
 
@@ -158,30 +120,30 @@ class Go1Env:
         if self._obs is None:
             raise RuntimeError("call reset() before step()")
         actions = self._check_actions(actions)
-        self.last_actions[:] = self.actions
-        self.actions[:] = actions
+        self.state.last_actions[:] = self.state.actions
+        self.state.actions[:] = actions
         q_target = go1.Q_NOMINAL + go1.ACTION_SCALE * actions
         # the base turns little within 0.02 s: hold the world-frame force over the 4 substeps
         rot = quat_to_rotmat(self.backend.qpos[:, 3:7])
-        diverged = self.backend.step(q_target, to_world(rot, self.force_base))
-        self.episode_step += 1
+        diverged = self.backend.step(q_target, to_world(rot, self.state.force_base))
+        self.state.episode_step += 1
 
         snap = self._snapshot(*self._advance_air_time())
         reward, terms = self.rewards(snap)
         for name, value in terms.items():
-            self.episode_sums[name] += value
+            self.state.episode_sums[name] += value
         # the curriculum reads the unweighted term, whatever its weight in the reward
-        self.tracking_sum += tracking_lin_vel(snap, self.rewards.context)
+        self.state.tracking_sum += tracking_lin_vel(snap, self.rewards.context)
         base_force = self.backend.body_contact_force(self.backend.index.termination_bodies)
         terminated = (
             fallen(base_force, self.cfg.fall_contact_force)
             | overturned(snap.gravity, self.cfg.tilt_limit)
             | diverged
         )
-        time_outs = timed_out(self.episode_step, self.max_steps) & ~terminated
+        time_outs = timed_out(self.state.episode_step, self.max_steps) & ~terminated
         done = terminated | time_outs
         reward = np.where(diverged, 0.0, np.nan_to_num(reward))
-        self.last_joint_vel[:] = snap.joint_vel
+        self.state.last_joint_vel[:] = snap.joint_vel
 
         self._run_schedules(~done)
         ids = np.flatnonzero(done)
@@ -205,8 +167,7 @@ class Go1Env:
             raise RuntimeError("call reset() before state_dict()")
         return {
             "num_envs": self.num_envs,
-            "arrays": {name: getattr(self, name).copy() for name in STATE_ARRAYS},
-            "episode_sums": {name: v.copy() for name, v in self.episode_sums.items()},
+            **self.state.state_dict(),
             "timers": {name: t.state_dict() for name, t in self._timers().items()},
             "history": self.history.buffer.copy(),
             "observation": {name: v.copy() for name, v in self._obs.items()},
@@ -220,10 +181,7 @@ class Go1Env:
         observation the next action is chosen from."""
         if state["num_envs"] != self.num_envs:
             raise UsageError(f"the saved env state has {state['num_envs']} envs, this env {self.num_envs}")
-        for name in STATE_ARRAYS:
-            getattr(self, name)[...] = state["arrays"][name]
-        for name, value in state["episode_sums"].items():
-            self.episode_sums[name][...] = value
+        self.state.load_state_dict(state)
         for name, timer in self._timers().items():
             timer.load_state_dict(state["timers"][name])
         self.history.buffer = state["history"].copy()
@@ -239,21 +197,21 @@ class Go1Env:
     def set_force(self, force_base: np.ndarray, ids: np.ndarray | None = None) -> None:
         """Pin the external force (base frame, N), (3,) or (len(ids), 3); stops resampling."""
         ids = self._ids(ids)
-        self.force_base[ids] = _finite("force_base", force_base)
-        self.force_pinned[ids] = True
+        self.state.force_base[ids] = _finite("force_base", force_base)
+        self.state.force_pinned[ids] = True
 
     def release_force(self, ids: np.ndarray | None = None) -> None:
         """Let the pinned envs' forces follow the random schedule again."""
-        self.force_pinned[self._ids(ids)] = False
+        self.state.force_pinned[self._ids(ids)] = False
 
     def set_command(self, command: np.ndarray, ids: np.ndarray | None = None) -> None:
         """Pin the velocity command (v_x, v_y m/s, ω_z rad/s), (3,) or (len(ids), 3)."""
         ids = self._ids(ids)
-        self.command[ids] = _finite("command", command)
-        self.command_pinned[ids] = True
+        self.state.command[ids] = _finite("command", command)
+        self.state.command_pinned[ids] = True
 
     def release_command(self, ids: np.ndarray | None = None) -> None:
-        self.command_pinned[self._ids(ids)] = False
+        self.state.command_pinned[self._ids(ids)] = False
 
     def set_friction(self, mu: float | np.ndarray, ids: np.ndarray | None = None) -> None:
         """Pin the friction coefficient of feet and floor per env; kept across resets."""
@@ -262,7 +220,7 @@ class Go1Env:
         if not np.all(mu > 0.0) or not np.isfinite(mu).all():
             raise UsageError(f"friction must be a positive, finite coefficient, got {mu}")
         self.backend.set_friction(ids, mu)
-        self.friction_pinned[ids] = True
+        self.state.friction_pinned[ids] = True
 
     def set_push_interval(self, seconds: float | np.ndarray, ids: np.ndarray | None = None) -> None:
         """Push period per env, s (np.inf disables pushes); restarts the countdown."""
@@ -274,7 +232,7 @@ class Go1Env:
 
     def applied_force(self) -> np.ndarray:
         """The external force now applied, (N, 3), N, base frame (the label ξ_t)."""
-        return self.force_base.copy()
+        return self.state.force_base.copy()
 
     def foot_contact_forces(self) -> np.ndarray:
         """Floor contact force on each foot, (N, 4, 3), N, world frame."""
@@ -327,12 +285,12 @@ class Go1Env:
         """legged_gym's air-time bookkeeping for this step: filtered contact, then count and
         clear. Returns (contact, first_contact, touchdown_air_time), each (N, 4)."""
         contact = self.backend.foot_contact_force()[:, :, 2] > self.cfg.reward_params.contact_threshold
-        contact_filt = contact | self.last_contact
-        first_contact = (self.air_time > 0.0) & contact_filt
-        self.air_time += self.dt
-        touchdown_air_time = self.air_time.copy()
-        self.air_time *= ~contact_filt
-        self.last_contact = contact
+        contact_filt = contact | self.state.last_contact
+        first_contact = (self.state.air_time > 0.0) & contact_filt
+        self.state.air_time += self.dt
+        touchdown_air_time = self.state.air_time.copy()
+        self.state.air_time *= ~contact_filt
+        self.state.last_contact = contact
         return contact, first_contact, touchdown_air_time
 
     def _snapshot(
@@ -350,11 +308,11 @@ class Go1Env:
             gravity=gravity,
             joint_pos=b.joint_pos(),
             joint_vel=joint_vel,
-            joint_acc=(joint_vel - self.last_joint_vel) / self.dt,
+            joint_acc=(joint_vel - self.state.last_joint_vel) / self.dt,
             torques=b.joint_torque(),
-            actions=self.actions,
-            last_actions=self.last_actions,
-            command=self.command,
+            actions=self.state.actions,
+            last_actions=self.state.last_actions,
+            command=self.state.command,
             foot_xy=rotate_xy(foot_rel, yaw(rot)),
             foot_vel=b.foot_vel(),
             contact=contact,
@@ -366,15 +324,17 @@ class Go1Env:
     def _run_schedules(self, alive: np.ndarray) -> None:
         """Resample commands and forces and apply pushes whose time has come."""
         cmd_ids = self._command_timer.due()
-        cmd_ids = cmd_ids[alive[cmd_ids] & ~self.command_pinned[cmd_ids]]
+        cmd_ids = cmd_ids[alive[cmd_ids] & ~self.state.command_pinned[cmd_ids]]
         if cmd_ids.size:
             rng = self.random.for_ids(cmd_ids)
             new = sample_commands(rng, cmd_ids.size, self.cfg.commands, self.curriculum.scale)
-            self.command[cmd_ids] = reverse_some(rng, self.command[cmd_ids], new, self.cfg.commands)
+            self.state.command[cmd_ids] = reverse_some(
+                rng, self.state.command[cmd_ids], new, self.cfg.commands
+            )
         force_ids = self._force_timer.due()
-        force_ids = force_ids[alive[force_ids] & ~self.force_pinned[force_ids]]
+        force_ids = force_ids[alive[force_ids] & ~self.state.force_pinned[force_ids]]
         if force_ids.size:
-            self.force_base[force_ids] = sample_force(
+            self.state.force_base[force_ids] = sample_force(
                 self.random.for_ids(force_ids), force_ids.size, self.cfg.disturbances.force_max
             )
         push_ids = self._push_timer.due()
@@ -387,11 +347,11 @@ class Go1Env:
 
     def _finish_episodes(self, ids: np.ndarray) -> dict:
         """Per-term sums (Δt·w_j·Σ r_j) and lengths (steps) of the episodes ending now."""
-        self.curriculum.record(self.tracking_sum[ids])
+        self.curriculum.record(self.state.tracking_sum[ids])
         return {
             "ids": ids,
-            "length": self.episode_step[ids].copy(),
-            "sums": {name: s[ids].copy() for name, s in self.episode_sums.items()},
+            "length": self.state.episode_step[ids].copy(),
+            "sums": {name: s[ids].copy() for name, s in self.state.episode_sums.items()},
         }
 
     def _reset_envs(self, ids: np.ndarray) -> None:
@@ -408,28 +368,25 @@ class Go1Env:
         )
         self.backend.reset(ids, qpos, np.zeros((n, self.backend.qvel.shape[1])))
 
-        free = ids[~self.friction_pinned[ids]]
+        free = ids[~self.state.friction_pinned[ids]]
         if free.size:
             mu = sample_friction(self.random.for_ids(free), free.size, cfg.disturbances.friction_range)
             self.backend.set_friction(free, mu)
         randomize(self.backend, ids, self.random.for_ids(ids), cfg.randomization)
-        free = ids[~self.force_pinned[ids]]
-        self.force_base[free] = (
+        free = ids[~self.state.force_pinned[ids]]
+        self.state.force_base[free] = (
             sample_force(self.random.for_ids(free), free.size, cfg.disturbances.force_max)
             if cfg.disturbances.forces
             else 0.0
         )
-        free = ids[~self.command_pinned[ids]]
-        self.command[free] = sample_commands(
+        free = ids[~self.state.command_pinned[ids]]
+        self.state.command[free] = sample_commands(
             self.random.for_ids(free), free.size, cfg.commands, self.curriculum.scale
         )
         self._command_timer.restart(ids)
         self._force_timer.restart(ids)
 
-        for name in EPISODE_ARRAYS:
-            getattr(self, name)[ids] = 0
-        for sums in self.episode_sums.values():
-            sums[ids] = 0.0
+        self.state.reset(ids)
 
     def _observe(self, reset: np.ndarray) -> Obs:
         _, lin_vel, ang_vel, gravity = self._base_kinematics()
@@ -438,11 +395,11 @@ class Go1Env:
             gravity,
             self.backend.joint_pos(),
             self.backend.joint_vel(),
-            self.actions,
-            self.command,
+            self.state.actions,
+            self.state.command,
         )
         obs = add_noise(true_obs, self._noise, self.random.for_ids(self._all)).astype(np.float32)
-        targets = np.concatenate([lin_vel, self.force_base], axis=1).astype(np.float32)
+        targets = np.concatenate([lin_vel, self.state.force_base], axis=1).astype(np.float32)
         critic = np.concatenate([true_obs.astype(np.float32), targets], axis=1)
         history = self.history.push(obs, reset)
         return {"policy": obs, "history": history, "critic": critic, "targets": targets}

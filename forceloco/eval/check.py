@@ -49,7 +49,7 @@ def walking(
     commands = []
 
     def record_command(t: int, env) -> None:
-        commands.append(env.command.copy())
+        commands.append(env.state.command.copy())
 
     res = rollout.run(env, controller, round(seconds / env.dt), schedule=record_command, progress=progress)
     e_vel = metrics.pooled_score([res.d_vel[:, 0]])

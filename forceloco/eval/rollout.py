@@ -73,7 +73,7 @@ def run(
     `schedule(t, env)`, if given, is called before step t (e.g. to switch forces on at 1 s).
     """
     n = env.num_envs
-    if steps > env.max_steps - int(env.episode_step.max()):
+    if steps > env.max_steps - int(env.state.episode_step.max()):
         raise UsageError(
             f"a {steps}-step rollout would outlast the env's episode ({env.max_steps} steps): its "
             "robots would time out and restart mid-rollout; build the env with a longer episode_s"

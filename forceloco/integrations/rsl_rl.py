@@ -42,11 +42,11 @@ class RslRlEnv(VecEnv):
     @property
     def episode_length_buf(self) -> torch.Tensor:
         """Steps into each env's episode (a view of the env's own counter)."""
-        return torch.from_numpy(self.env.episode_step)
+        return torch.from_numpy(self.env.state.episode_step)
 
     @episode_length_buf.setter
     def episode_length_buf(self, value: torch.Tensor) -> None:  # the runner randomizes it at start
-        self.env.episode_step[:] = value.cpu().numpy()
+        self.env.state.episode_step[:] = value.cpu().numpy()
 
     def _tensordict(self, obs: dict[str, np.ndarray]) -> TensorDict:
         oracle = np.concatenate([obs["policy"], obs["targets"]], axis=1)
