@@ -21,18 +21,20 @@ def check(
     /,
     settings: Annotated[CheckSettings, tyro.conf.arg(name="")] = CHECK_DEFAULTS,
     json: Path | None = None,
+    progress: bool = True,
 ) -> None:
     """Does a checkpoint walk (E_vel ≤ 0.2, no falls) and estimate force (RMSE ≤ 5 N at ±30 N)?
     Exits 1 when a check fails.
 
     Args:
         json: also write the figures here.
+        progress: show progress bars.
     """
     from forceloco.eval.check import check as run
 
     if json is not None and not json.parent.is_dir():
         raise MissingFileError(f"--json {json}: folder {json.parent} does not exist")
-    result = run(checkpoint, settings, json_path=json)
+    result = run(checkpoint, settings, json_path=json, progress=progress)
     if not all(result["pass"].values()):
         raise SystemExit(1)  # a failed check fails the command, so scripts and CI can gate on it
 
