@@ -71,6 +71,30 @@ def test_a_pull_from_behind_turns_round_in_place_with_a_latched_direction():
     assert flips[0][0] < 0 and flips[0][2] * flips[1][2] < 0
 
 
+def test_a_weak_pull_off_the_heading_turns_the_robot_to_face_it():
+    """Inside the dead zone a persistent 7 N pull from the left turns the robot in place once
+    its slow filter (τ 1 s) passes 5 N, i.e. after τ·ln(7/2) = 1.25 s; a pull ahead does not."""
+    cfg = GuidanceConfig(filter_tau_s=0.0, hysteresis_n=0.0, rate_limits=INF3)
+    left = np.array([0.0, 7.0])
+    guidance = Guidance(cfg, LIMITS, DT)
+    cmds = np.array([guidance(left) for _ in range(100)])
+    alpha = DT / (cfg.face_tau_s + DT)
+    start = next(k for k in range(100) if 7.0 * (1 - (1 - alpha) ** (k + 1)) > cfg.face_n)
+    assert start * DT == pytest.approx(math.log(7 / 2), abs=0.05)
+    assert not cmds[:start].any()
+    np.testing.assert_allclose(cmds[start:], np.tile([0.0, 0.0, 1.0], (100 - start, 1)))  # K3·π/2, clipped
+    # the turn goes on until the pull is within 5°, then stops; 10° off never starts it
+    for deg, turning in ((15.0, True), (4.0, False), (10.0, False)):
+        a = math.radians(deg)
+        for _ in range(200):
+            cmd = guidance(7.0 * np.array([math.cos(a), math.sin(a)]))
+        assert (cmd[2] > 0) == turning and not cmd[:2].any(), deg
+    guidance.reset()
+    assert not any(guidance(np.array([4.0, 3.0])).any() for _ in range(300))  # 5 N: not above
+    paper = Guidance(PAPER, LIMITS, DT)
+    assert not any(paper(left).any() for _ in range(300))
+
+
 def test_rate_limits_bound_the_change_per_tick():
     cfg = GuidanceConfig(filter_tau_s=0.0, hysteresis_n=0.0, rate_limits=(2.0, 2.0, 4.0))
     guidance = Guidance(cfg, LIMITS, DT)

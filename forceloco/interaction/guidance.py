@@ -4,8 +4,10 @@ Eq. (9) alone turns the estimate's tick-to-tick jitter into full-scale yaw comma
 pull from behind into backing up. Around it, each part configurable (docs/design.md, Leash
 guidance): (1) a first-order low-pass filter of ξ̂_xy; (2) hysteresis at the dead-zone edge;
 (3) a pull from behind turns the robot round in place, in a direction latched when the pull
-goes behind; (4) clipping to the trained ranges and per-tick rate limits. With every part
-off it reproduces eq. (9) (plus clipping) exactly.
+goes behind; (4) inside the dead zone, a weaker pull well off the heading turns the robot in
+place to face it, so it faces the handle before the pull grows; (5) clipping to the trained
+ranges and per-tick rate limits. With every part off it reproduces eq. (9) (plus clipping)
+exactly.
 """
 
 from __future__ import annotations
@@ -35,6 +37,18 @@ class GuidanceConfig:
     behind_deg: float = 120.0
     #: the latch releases once the pull is back within this angle of ahead, degrees
     behind_release_deg: float = 60.0
+    #: inside the dead zone, a pull above this, N, turns the robot in place to face it
+    #: (ω_z = K3·angle, no translation) while it is more than `face_deg` off ahead (inf = off).
+    #: Above the estimate's standing noise (≈ 1.4 N RMSE), below F_d: a handle that walks
+    #: round the robot gives it a direction before the pull is strong enough to walk on
+    face_n: float = 5.0
+    #: the facing turn starts when the pull is more than this off ahead, degrees …
+    face_deg: float = 20.0
+    #: … and stops once it is within this, degrees
+    face_release_deg: float = 5.0
+    #: the facing turn reads ξ̂_xy through a slower low-pass, time constant s: a pull that
+    #: persists, not the estimate's swing while the robot stands and sways
+    face_tau_s: float = 1.0
     #: largest change per second of (v_x m/s, v_y m/s, ω_z rad/s) (inf = off)
     rate_limits: tuple[float, float, float] = (2.0, 2.0, 4.0)
 
@@ -45,6 +59,12 @@ class GuidanceConfig:
             0.0 < self.behind_release_deg <= self.behind_deg <= 180.0,
             "need 0 < behind_release_deg ≤ behind_deg ≤ 180",
         )
+        require(self.face_n > 0.0, f"face_n must be > 0 N (inf = off), got {self.face_n}")
+        require(self.face_tau_s >= 0.0, f"face_tau_s must be ≥ 0 s, got {self.face_tau_s}")
+        require(
+            0.0 <= self.face_release_deg <= self.face_deg <= 180.0,
+            "need 0 ≤ face_release_deg ≤ face_deg ≤ 180",
+        )
         require(all(r > 0.0 for r in self.rate_limits), "rate_limits must be > 0")
 
 
@@ -54,6 +74,7 @@ PAPER = GuidanceConfig(
     hysteresis_n=0.0,
     behind_deg=180.0,
     behind_release_deg=180.0,
+    face_n=math.inf,
     rate_limits=(math.inf, math.inf, math.inf),
 )
 
@@ -68,17 +89,15 @@ class Guidance:
 
     def reset(self) -> None:
         self.force = np.zeros(2)  # filtered ξ̂_xy, N
+        self.slow = np.zeros(2)  # ξ̂_xy through the facing turn's slower filter, N
         self.engaged = False  # outside the dead zone (with hysteresis)
         self.turn = 0.0  # latched turn direction (±1) while the pull is behind, else 0
+        self.facing = False  # turning in place towards a pull inside the dead zone
         self.command = np.zeros(3)
 
-    def _filter(self, force_xy: np.ndarray) -> np.ndarray:
-        tau, force_xy = self.cfg.filter_tau_s, np.asarray(force_xy, dtype=float)
-        if tau == 0.0:
-            self.force = force_xy.copy()
-        else:
-            self.force = self.force + self.dt / (tau + self.dt) * (force_xy - self.force)
-        return self.force
+    def _low_pass(self, state: np.ndarray, force_xy: np.ndarray, tau: float) -> np.ndarray:
+        """One step of a first-order low-pass of time constant `tau` s (0: none)."""
+        return force_xy.copy() if tau == 0.0 else state + self.dt / (tau + self.dt) * (force_xy - state)
 
     def _engaged(self, magnitude: float) -> bool:
         h = self.cfg.hysteresis_n
@@ -93,7 +112,8 @@ class Guidance:
         self.engaged = self._engaged(float(np.hypot(*f)))
         if not self.engaged:
             self.turn = 0.0
-            return np.zeros(3)
+            return self._face(self.slow)
+        self.facing = False
         angle = math.degrees(math.atan2(f[1], f[0]))
         if self.turn == 0.0 and abs(angle) > self.cfg.behind_deg:
             self.turn = 1.0 if angle >= 0.0 else -1.0  # turn towards the side the pull came round
@@ -103,8 +123,27 @@ class Guidance:
             return np.array([0.0, 0.0, self.turn * self.limits[2]])  # round in place
         return leash_command(f, dead_zone=0.0, gains=GAINS)
 
+    def _face(self, f: np.ndarray) -> np.ndarray:
+        """Inside the dead zone: turn in place towards a pull `f` (slowly filtered) of more
+        than face_n N that lies more than face_deg off ahead, until it is within
+        face_release_deg."""
+        c = self.cfg
+        angle = math.degrees(math.atan2(f[1], f[0]))
+        if float(np.hypot(*f)) <= c.face_n:
+            self.facing = False
+        elif self.facing:
+            self.facing = abs(angle) > c.face_release_deg
+        else:
+            self.facing = abs(angle) > c.face_deg
+        if not self.facing:
+            return np.zeros(3)
+        return np.array([0.0, 0.0, GAINS[2] * math.radians(angle)])
+
     def __call__(self, force_xy: np.ndarray) -> np.ndarray:
-        target = np.clip(self._target(self._filter(force_xy)), -self.limits, self.limits)
+        force_xy = np.asarray(force_xy, dtype=float)
+        self.force = self._low_pass(self.force, force_xy, self.cfg.filter_tau_s)
+        self.slow = self._low_pass(self.slow, force_xy, self.cfg.face_tau_s)
+        target = np.clip(self._target(self.force), -self.limits, self.limits)
         step = np.asarray(self.cfg.rate_limits) * self.dt
         limited = self.command + np.clip(target - self.command, -step, step)
         self.command = np.where(np.isinf(step), target, limited)
