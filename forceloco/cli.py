@@ -202,26 +202,10 @@ def deploy(
         return
     if leash is not None or payload or force is not None or sweep:
         raise UsageError("--leash, --payload, --force and --sweep are simulation scenarios; add --sim")
-    import numpy as np
+    from forceloco.deploy.go1_adapter import AdapterConfig, drive
 
-    from forceloco.deploy.go1_adapter import AdapterConfig, CommandLog, Go1Adapter
-
-    fixed = np.zeros(3) if command is None else np.asarray(command, dtype=float)
-    commands = CommandLog()
-    adapter = Go1Adapter(
-        runtime, lambda t: fixed, AdapterConfig(robot_ip=robot_ip, dry_run=not live), on_command=commands
-    )
-    try:
-        reason = adapter.run(seconds)
-    finally:  # the log also covers runs cut short (the damping stop was sent either way)
-        if log is not None:
-            print(f"wrote {commands.write(log)}")
-    print(
-        f"{'live' if live else 'dry-run'}: {adapter.controller.ticks} ticks, {adapter.sent} packets sent, "
-        f"final phase {adapter.controller.phase}" + (f" (tripped: {reason})" if reason else "")
-    )
-    if reason:
-        raise SystemExit(1)
+    if drive(runtime, command, seconds, AdapterConfig(robot_ip=robot_ip, dry_run=not live), log):
+        raise SystemExit(1)  # tripped: the damping stop was sent
 
 
 def viewer(

@@ -18,7 +18,7 @@ import csv
 import signal
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -277,6 +277,31 @@ class Go1Adapter:
                     self.controller.finish()
                     self._loop(round(self.cfg.stop_s / LOW_DT))
         return self.controller.trip_reason
+
+
+def drive(
+    runtime: Runtime,
+    command: Sequence[float] | None,
+    seconds: float,
+    cfg: AdapterConfig,
+    log: Path | None = None,
+) -> str | None:
+    """`forceloco deploy` without --sim: hold a fixed command (v_x, v_y, ω_z; None: stand) on
+    the Go1 for `seconds` s, print a summary, write the command log (also for a run cut
+    short); the trip reason, or None after a normal end."""
+    fixed = np.zeros(3) if command is None else np.asarray(command, dtype=float)
+    commands = CommandLog()
+    adapter = Go1Adapter(runtime, lambda t: fixed, cfg, on_command=commands)
+    try:
+        reason = adapter.run(seconds)
+    finally:  # the damping stop was sent either way
+        if log is not None:
+            print(f"wrote {commands.write(log)}")
+    print(
+        f"{'dry-run' if cfg.dry_run else 'live'}: {adapter.controller.ticks} ticks, {adapter.sent} packets "
+        f"sent, final phase {adapter.controller.phase}" + (f" (tripped: {reason})" if reason else "")
+    )
+    return reason
 
 
 def _raise_interrupt(signum: int, frame: Any) -> None:
