@@ -129,7 +129,7 @@ def leash(
         out: output folder.
         video: also render an MP4 (slow on a CPU: about 10 frames/s).
     """
-    from forceloco.deploy.trials import leash_line, leash_trial, write_leash_report
+    from forceloco.deploy.leash_trial import leash_line, leash_trial, write_leash_report
     from forceloco.interaction.guidance import PAPER, GuidanceConfig
 
     out.mkdir(parents=True, exist_ok=True)  # fails now, not after the trial
@@ -190,7 +190,7 @@ def deploy(
     if json is not None and not json.parent.is_dir():
         raise MissingFileError(f"--json {json}: folder {json.parent} does not exist")
     if sim:
-        from forceloco.deploy.trials import simulated
+        from forceloco.deploy.sim_to_sim import simulated
 
         figures, text = simulated(runtime, seconds, command, leash, payload, force, sweep)
         print(text)

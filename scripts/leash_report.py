@@ -11,7 +11,7 @@ import json
 from pathlib import Path
 
 from forceloco.deploy.export import runtime_for
-from forceloco.deploy.trials import leash_line, leash_trial, summarize, write_leash_report
+from forceloco.deploy.leash_trial import leash_line, leash_trial, summarize, write_leash_report
 from forceloco.interaction.guidance import PAPER, GuidanceConfig
 from forceloco.interaction.tether import PATHS
 

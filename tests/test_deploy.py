@@ -231,7 +231,7 @@ def test_leash_commands_come_from_the_estimate_only(exported):
 
 @pytest.mark.parametrize("path", ["figure8", "stopgo", "behind"])
 def test_guided_leash_runs_every_new_path(exported, path):
-    from forceloco.deploy.trials import leash_trial, summarize
+    from forceloco.deploy.leash_trial import leash_trial, summarize
 
     seconds = 8.0 if path == "stopgo" else 4.0  # stopgo: the first stop starts at 6 s
     summary = summarize(leash_trial(Runtime.load(exported), path, seconds))

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from forceloco.deploy.trials import stop_speed, yaw_sign_changes
+from forceloco.deploy.leash_trial import stop_speed, yaw_sign_changes
 from forceloco.interaction.guidance import PAPER, Guidance, GuidanceConfig
 from forceloco.interaction.leash import leash_command
 from forceloco.interaction.tether import HandlePath

@@ -9,7 +9,7 @@ import numpy as np
 from tqdm import tqdm
 
 from forceloco.deploy.runtime import Runtime
-from forceloco.deploy.trials import PHYSICS, sim_to_sim
+from forceloco.deploy.sim_to_sim import PHYSICS, sim_to_sim
 
 MAGNITUDES = (10.0, 30.0, 50.0)  # N
 MOTIONS = {"standing": (0.0, 0.0, 0.0), "walking": (1.0, 0.0, 0.0)}  # command v_x, v_y, ω_z

@@ -1,10 +1,11 @@
-"""Leash trials and sim-to-sim checks through the deployment runtime, with their reports."""
+"""Leash trials through the deployment runtime (§IV-F): a tether pulls the simulated Go1
+toward a scripted handle, the commands come from the guidance layer on the robot's own
+estimate; their summaries (tracking, force error, heading, chatter, stops) and reports."""
 
 from __future__ import annotations
 
 import csv
 import json
-from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -22,11 +23,6 @@ from forceloco.robot.model import Contacts
 SETTLE_S = 2.0  # s: metrics skip the start (the robot drops onto its feet)
 YAW_ACTIVE = 0.1  # rad/s: yaw-rate commands below this do not count as a sign (chatter metric)
 STOP_SETTLE_S = 1.5  # s after the handle stops by which the robot must be at rest
-#: the two physics settings a sim-to-sim check compares: (contacts, physics dt s)
-PHYSICS: dict[str, tuple[Contacts, float]] = {
-    "training": ("training", go1.PHYSICS_DT),
-    "menagerie": ("menagerie", 0.002),
-}
 
 
 def _wrap(angle: np.ndarray) -> np.ndarray:
@@ -177,78 +173,3 @@ def write_leash_report(result: dict[str, np.ndarray], out: Path, title: str) -> 
     leash_figure(result, out / "leash.png", title)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
-
-
-def sim_to_sim(
-    runtime: Runtime,
-    seconds: float,
-    command: np.ndarray | None = None,
-    leash: PathName | None = None,
-    payload_kg: float = 0.0,
-    guidance: GuidanceConfig | None = None,
-    force_base: np.ndarray | None = None,
-) -> dict[str, dict]:
-    """The same runtime and scenario in the training physics and in Menagerie's contact
-    settings at dt 0.002 s (PD at 500 Hz); the summaries of both and their differences.
-    `force_base`: a constant force (3,) N, base frame, on the trunk (with `command`)."""
-    out: dict[str, dict] = {}
-    for name, (contacts, dt) in PHYSICS.items():
-        if leash is not None:
-            if force_base is not None:
-                raise UsageError("--force goes with --command, not with --leash")
-            result = leash_trial(runtime, leash, seconds, contacts, dt, payload_kg, guidance=guidance)
-        else:
-            sim = SimGo1(contacts, dt, payload_kg)
-            result = simulate(runtime, sim, seconds, command=command, force_base=force_base)
-        out[name] = summarize(result)
-    out["gap"] = {
-        k: float(out["menagerie"][k]) - float(out["training"][k])
-        for k, v in out["training"].items()
-        if isinstance(v, float)
-    }
-    return out
-
-
-def sim_to_sim_table(figures: dict[str, dict]) -> str:
-    """The sim-to-sim figures as a text table: training physics, Menagerie, gap."""
-    lines = [f"{'':24}{'training physics':>18}{'menagerie dt 0.002':>20}{'gap':>10}"]
-    for key, value in figures["training"].items():
-        if isinstance(value, bool):
-            continue
-        row = [value, figures["menagerie"][key], figures["gap"][key]]
-        lines.append(f"{key:24}" + "".join(f"{v:>{w}.3f}" for v, w in zip(row, (18, 20, 10), strict=True)))
-    lines.append(f"{'fell':24}{figures['training']['fell']!s:>18}{figures['menagerie']['fell']!s:>20}")
-    return "\n".join(lines)
-
-
-def simulated(
-    runtime: Runtime,
-    seconds: float,
-    command: Sequence[float] | None = None,
-    leash: PathName | None = None,
-    payload_kg: float = 0.0,
-    force_base: Sequence[float] | None = None,
-    sweep: bool = False,
-) -> tuple[dict, str]:
-    """`forceloco deploy --sim`: the force sweep, or one scenario (a fixed command, optionally
-    with a constant base-frame force, or a leash path) in both physics; figures and table."""
-    if sweep:
-        from forceloco.deploy import force_sweep
-
-        if command is not None or leash is not None or force_base is not None or payload_kg:
-            raise UsageError(
-                "--sweep sets its own commands and forces; drop --command, --leash, --force, --payload"
-            )
-        figures = force_sweep.sweep(runtime, seconds)
-        return figures, force_sweep.table(figures)
-    if (command is None) == (leash is None):
-        raise UsageError("give either --command VX VY WZ or --leash PATH (or --sweep)")
-    figures = sim_to_sim(
-        runtime,
-        seconds,
-        None if command is None else np.asarray(command, dtype=float),
-        leash,
-        payload_kg,
-        force_base=None if force_base is None else np.asarray(force_base, dtype=float),
-    )
-    return figures, sim_to_sim_table(figures)

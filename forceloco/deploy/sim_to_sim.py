@@ -1,0 +1,98 @@
+"""Sim-to-sim through the deployment runtime: the same exported model and scenario in the
+training physics and in Menagerie's contact settings at dt 0.002 s (PD at 500 Hz)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from forceloco.deploy.leash_trial import leash_trial, summarize
+from forceloco.deploy.runtime import Runtime
+from forceloco.deploy.single_robot import SimGo1, simulate
+from forceloco.errors import UsageError
+from forceloco.interaction.guidance import GuidanceConfig
+from forceloco.interaction.tether import PathName
+from forceloco.robot import go1
+from forceloco.robot.model import Contacts
+
+#: the two physics settings a sim-to-sim check compares: (contacts, physics dt s)
+PHYSICS: dict[str, tuple[Contacts, float]] = {
+    "training": ("training", go1.PHYSICS_DT),
+    "menagerie": ("menagerie", 0.002),
+}
+
+
+def sim_to_sim(
+    runtime: Runtime,
+    seconds: float,
+    command: np.ndarray | None = None,
+    leash: PathName | None = None,
+    payload_kg: float = 0.0,
+    guidance: GuidanceConfig | None = None,
+    force_base: np.ndarray | None = None,
+) -> dict[str, dict]:
+    """The same runtime and scenario in the training physics and in Menagerie's contact
+    settings at dt 0.002 s (PD at 500 Hz); the summaries of both and their differences.
+    `force_base`: a constant force (3,) N, base frame, on the trunk (with `command`)."""
+    out: dict[str, dict] = {}
+    for name, (contacts, dt) in PHYSICS.items():
+        if leash is not None:
+            if force_base is not None:
+                raise UsageError("--force goes with --command, not with --leash")
+            result = leash_trial(runtime, leash, seconds, contacts, dt, payload_kg, guidance=guidance)
+        else:
+            sim = SimGo1(contacts, dt, payload_kg)
+            result = simulate(runtime, sim, seconds, command=command, force_base=force_base)
+        out[name] = summarize(result)
+    out["gap"] = {
+        k: float(out["menagerie"][k]) - float(out["training"][k])
+        for k, v in out["training"].items()
+        if isinstance(v, float)
+    }
+    return out
+
+
+def sim_to_sim_table(figures: dict[str, dict]) -> str:
+    """The sim-to-sim figures as a text table: training physics, Menagerie, gap."""
+    lines = [f"{'':24}{'training physics':>18}{'menagerie dt 0.002':>20}{'gap':>10}"]
+    for key, value in figures["training"].items():
+        if isinstance(value, bool):
+            continue
+        row = [value, figures["menagerie"][key], figures["gap"][key]]
+        lines.append(f"{key:24}" + "".join(f"{v:>{w}.3f}" for v, w in zip(row, (18, 20, 10), strict=True)))
+    lines.append(f"{'fell':24}{figures['training']['fell']!s:>18}{figures['menagerie']['fell']!s:>20}")
+    return "\n".join(lines)
+
+
+def simulated(
+    runtime: Runtime,
+    seconds: float,
+    command: Sequence[float] | None = None,
+    leash: PathName | None = None,
+    payload_kg: float = 0.0,
+    force_base: Sequence[float] | None = None,
+    sweep: bool = False,
+) -> tuple[dict, str]:
+    """`forceloco deploy --sim`: the force sweep, or one scenario (a fixed command, optionally
+    with a constant base-frame force, or a leash path) in both physics; figures and table."""
+    if sweep:
+        from forceloco.deploy import force_sweep
+
+        if command is not None or leash is not None or force_base is not None or payload_kg:
+            raise UsageError(
+                "--sweep sets its own commands and forces; drop --command, --leash, --force, --payload"
+            )
+        figures = force_sweep.sweep(runtime, seconds)
+        return figures, force_sweep.table(figures)
+    if (command is None) == (leash is None):
+        raise UsageError("give either --command VX VY WZ or --leash PATH (or --sweep)")
+    figures = sim_to_sim(
+        runtime,
+        seconds,
+        None if command is None else np.asarray(command, dtype=float),
+        leash,
+        payload_kg,
+        force_base=None if force_base is None else np.asarray(force_base, dtype=float),
+    )
+    return figures, sim_to_sim_table(figures)
