@@ -275,7 +275,7 @@ def test_model_randomization_draws_gains_contacts_and_menagerie_feet():
         _, _, _, info = env.step(np.zeros((64, 12)))
         assert info["diverged"] == 0
     plain = forceloco.make_env(4, seed=3, mode="train", nthread=1)
-    assert plain.backend._per_sim == {}  # off by default: the model is shared, nothing drawn
+    assert set(plain.backend._per_sim) == {"geom_friction"}  # off by default: only friction (Table III)
 
 
 def test_reversals_reach_the_env_schedule():

@@ -67,7 +67,7 @@ def test_viewer_walks_and_reports_a_scripted_mouse_drag(display, tmp_path):
             "--checkpoint",
             str(CHECKPOINT),
             "--seconds",
-            "9",
+            "12",
             "--screenshot",
             str(shot),
         ],
@@ -76,20 +76,19 @@ def test_viewer_walks_and_reports_a_scripted_mouse_drag(display, tmp_path):
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(4.0)  # the window opens and the robot stands
     xdo = ["xdotool"]
 
     def run(*args):
         subprocess.run([*xdo, *args], env=env, check=True, timeout=10)
 
-    window = subprocess.run(
-        [*xdo, "search", "--sync", "--onlyvisible", "--name", "MuJoCo"],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=10,
-    ).stdout.split()
-    assert window, "no MuJoCo window"
+    window, deadline = [], time.time() + 60  # a loaded machine opens the window late
+    while not window and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.5)
+        window = subprocess.run(
+            [*xdo, "search", "--onlyvisible", "--name", "MuJoCo"], env=env, capture_output=True, text=True
+        ).stdout.split()
+    assert window, f"no MuJoCo window (viewer exit code {proc.poll()})"
+    time.sleep(2.0)  # the robot stands
     geometry = subprocess.run(
         [*xdo, "getwindowgeometry", window[0]], env=env, capture_output=True, text=True
     ).stdout
@@ -104,7 +103,7 @@ def test_viewer_walks_and_reports_a_scripted_mouse_drag(display, tmp_path):
         time.sleep(0.1)
     time.sleep(2.0)
     run("mouseup", "3", "keyup", "ctrl")
-    out, err = proc.communicate(timeout=60)
+    out, err = proc.communicate(timeout=240)  # software GL: slow on a loaded machine
     assert proc.returncode == 0, err
     assert len(_applied(out.splitlines())) >= 2  # a readout every simulated second
     largest = float(re.search(r"largest applied force ([\d.]+) N", out).group(1))
