@@ -52,6 +52,9 @@ def test_every_config_field_is_a_typed_flag_with_the_presets_default(started):
     started.clear()
     cli.main(["train"])  # no flags: the cpu recipe
     assert started[0][1] == preset_config("cpu")
+    started.clear()
+    cli.main(["train", "--preset=smoke", "--seed=3"])  # the --flag=value form too
+    assert started[0][1] == preset_config("smoke", seed=3)
 
 
 @pytest.mark.parametrize(
