@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # A shipped checkpoint against the recipe's targets (docs/training.md, "Targets"):
-#   forceloco check; Table IV survival with 1024 robots per case; the Menagerie force sweep;
-#   and the spread of `forceloco check` and survival over the run's last five checkpoints.
+#   forceloco check; the Menagerie force sweep; the spread of `forceloco check` and survival
+#   over the run's last five checkpoints; Table IV survival with 1024 robots per case.
 # Each step writes its files under DEST/acceptance/ and is skipped when they exist, so a
 # rerun continues where an interrupted one stopped.
 #
@@ -13,23 +13,28 @@ DEST=$2
 BIN=${BIN:-.venv/bin}
 SURVIVAL_ROBOTS=${SURVIVAL_ROBOTS:-1024}   # the paper's count
 SPREAD_ROBOTS=${SPREAD_ROBOTS:-256}        # survival robots per case for each of the last five
+CHECK_ROBOTS=${CHECK_ROBOTS:-64}           # forceloco check's walking robots …
+CHECK_SECONDS=${CHECK_SECONDS:-30}         # … and seconds
+SWEEP_SECONDS=${SWEEP_SECONDS:-10}         # each case of the force sweep
 OUT="$DEST/acceptance"
 mkdir -p "$OUT"
 variant=$("$BIN/python" -c "import json,sys; print(json.load(open(sys.argv[1]))['variant'])" "$DEST/config.json")
 
 if [ ! -f "$OUT/check.json" ]; then  # check exits 1 when a bar is missed: record it, go on
-  "$BIN/forceloco" check "$DEST" --json "$OUT/check.json" --no-progress | tee "$OUT/check.txt" || true
+  "$BIN/forceloco" check "$DEST" --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS" \
+    --json "$OUT/check.json" --no-progress | tee "$OUT/check.txt" || true
 fi
 if [ ! -f "$OUT/sweep.json" ]; then
   "$BIN/forceloco" export --checkpoint "$DEST" --out "out/acceptance_export_$variant" > /dev/null
-  "$BIN/forceloco" deploy --onnx "out/acceptance_export_$variant" --sim --sweep --seconds 10 \
+  "$BIN/forceloco" deploy --onnx "out/acceptance_export_$variant" --sim --sweep --seconds "$SWEEP_SECONDS" \
     --json "$OUT/sweep.json" | tee "$OUT/sweep.md"
+fi
+if [ ! -f "$OUT/spread/spread.json" ]; then
+  "$BIN/python" scripts/checkpoint_spread.py "$RUN" "$OUT/spread" --last 5 --survival-robots "$SPREAD_ROBOTS" \
+    --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS"
 fi
 if [ ! -f "$OUT/survival/survival.json" ]; then
   "$BIN/forceloco" evaluate --checkpoint "$variant=$DEST" --protocol survival \
     --survival-robots "$SURVIVAL_ROBOTS" --out "$OUT/survival" --no-progress
-fi
-if [ ! -f "$OUT/spread/spread.json" ]; then
-  "$BIN/python" scripts/checkpoint_spread.py "$RUN" "$OUT/spread" --last 5 --survival-robots "$SPREAD_ROBOTS"
 fi
 echo "wrote $OUT"

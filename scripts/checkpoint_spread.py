@@ -15,16 +15,17 @@ import numpy as np
 from forceloco.eval import protocols
 from forceloco.eval.check import check
 from forceloco.eval.controller import Controller
+from forceloco.eval.settings import CheckSettings
 from forceloco.train import checkpoint
 
 
-def spread(run: Path, last: int, survival_robots: int) -> list[dict]:
+def spread(run: Path, last: int, survival_robots: int, settings: CheckSettings) -> list[dict]:
     rows = []
     for path in checkpoint.all_checkpoints(run)[-last:]:
-        figures = check(path, progress=False)
+        figures = check(path, settings, progress=False)
         controller = Controller.load(path)
-        settings = protocols.Settings(survival_robots=survival_robots, progress=False)
-        rates = protocols.survival({controller.variant: controller}, settings)["summary"][controller.variant]
+        survival = protocols.Settings(survival_robots=survival_robots, progress=False)
+        rates = protocols.survival({controller.variant: controller}, survival)["summary"][controller.variant]
         rmse = figures["force"]["force_rmse_n"]
         rows.append(
             {
@@ -46,9 +47,12 @@ def main() -> None:
     parser.add_argument("out", type=Path)
     parser.add_argument("--last", type=int, default=5)
     parser.add_argument("--survival-robots", type=int, default=1024)
+    parser.add_argument("--robots", type=int, default=CheckSettings.robots, help="check: walking robots")
+    parser.add_argument("--seconds", type=float, default=CheckSettings.seconds, help="check: walking s")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    rows = spread(args.run, args.last, args.survival_robots)
+    settings = CheckSettings(robots=args.robots, seconds=args.seconds)
+    rows = spread(args.run, args.last, args.survival_robots, settings)
     summary = {
         key: {"min": float(np.min(v)), "max": float(np.max(v))}
         for key, v in (

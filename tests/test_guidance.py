@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from forceloco.deploy.leash_trial import stop_speed, yaw_sign_changes
+from forceloco.deploy.leash_trial import stop_speed, summarize, yaw_sign_changes
 from forceloco.interaction.guidance import PAPER, Guidance, GuidanceConfig
 from forceloco.interaction.leash import leash_command
 from forceloco.interaction.tether import HandlePath
@@ -111,6 +111,18 @@ def test_chatter_and_stop_metrics():
     velocity[(t >= 6.0) & (t < 7.5), 0] = 0.5  # still moving 1.5 s into the stop at 6 s
     velocity[(t >= 7.6) & (t < 7.7), 1] = 0.2
     assert stop_speed({"t": t, "velocity": velocity}, 6.0, 3.0) == pytest.approx(0.2)
+
+
+def test_a_fall_before_the_settling_time_is_summarized_not_refused():
+    t = np.arange(0, 0.8, DT)
+    zeros = np.zeros((t.size, 3))
+    result = {"t": t, "command": zeros, "velocity": zeros, "yaw_rate": np.zeros(t.size)}
+    ahead = np.tile([1.0, 0.0, 0.0], (t.size, 1))
+    result |= {"force_est": ahead, "force_true": zeros, "fell": np.array(True)}
+    summary = summarize(result)
+    assert summary["fell"] and summary["force_bias_x_n"] == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="give --seconds above"):
+        summarize({**result, "fell": np.array(False)})  # too short a run, not a fall
 
 
 def test_new_handle_paths():

@@ -34,11 +34,13 @@ def summarize(result: dict[str, np.ndarray]) -> dict[str, float | bool]:
     of estimate − true) and, when leashed, heading and path errors."""
     after = result["t"] >= SETTLE_S
     seconds = float(result["t"][-1] + go1.CONTROL_DT)
-    if not after.any():
+    if not after.any() and not result["fell"]:
         raise UsageError(
             f"the run ended at {seconds:.2f} s, before the {SETTLE_S:g} s that metrics skip; "
-            "give --seconds above that" + (" (the robot fell)" if result["fell"] else "")
+            "give --seconds above that"
         )
+    if not after.any():  # it fell before the metrics start: they cover the ticks it had
+        after = np.ones_like(after)
     cmd, vel = result["command"][after, None], result["velocity"][after, None]
     summary: dict[str, float | bool] = {
         "fell": bool(result["fell"]),
