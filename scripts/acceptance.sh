@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # A shipped checkpoint against the recipe's targets (docs/training.md, "Targets"):
-#   forceloco check; the Menagerie force sweep; the spread of `forceloco check` and survival
-#   over the run's last five checkpoints; Table IV survival with 1024 robots per case.
+#   forceloco check; the Menagerie force sweep; Table IV survival with 1024 robots per case;
+#   the spread of `forceloco check` and survival over the run's last five checkpoints.
 # Each step writes its files under DEST/acceptance/ and is skipped when they exist, so a
 # rerun continues where an interrupted one stopped.
 #
@@ -29,12 +29,12 @@ if [ ! -f "$OUT/sweep.json" ]; then
   "$BIN/forceloco" deploy --onnx "out/acceptance_export_$variant" --sim --sweep --seconds "$SWEEP_SECONDS" \
     --json "$OUT/sweep.json" | tee "$OUT/sweep.md"
 fi
-if [ ! -f "$OUT/spread/spread.json" ]; then
-  "$BIN/python" scripts/checkpoint_spread.py "$RUN" "$OUT/spread" --last 5 --survival-robots "$SPREAD_ROBOTS" \
-    --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS"
-fi
 if [ ! -f "$OUT/survival/survival.json" ]; then
   "$BIN/forceloco" evaluate --checkpoint "$variant=$DEST" --protocol survival \
     --survival-robots "$SURVIVAL_ROBOTS" --out "$OUT/survival" --no-progress
+fi
+if [ ! -f "$OUT/spread/spread.json" ]; then
+  "$BIN/python" scripts/checkpoint_spread.py "$RUN" "$OUT/spread" --last 5 --survival-robots "$SPREAD_ROBOTS" \
+    --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS"
 fi
 echo "wrote $OUT"
