@@ -95,6 +95,21 @@ def test_a_weak_pull_off_the_heading_turns_the_robot_to_face_it():
     assert not any(paper(left).any() for _ in range(300))
 
 
+def test_the_yaw_deadband_shrinks_the_angle_before_k3():
+    cfg = GuidanceConfig(filter_tau_s=0.0, hysteresis_n=0.0, yaw_deadband_deg=2.0, rate_limits=INF3)
+    guidance = Guidance(cfg, (10.0, 10.0, 10.0), DT)
+    for deg, yaw_rate in (
+        (1.5, 0.0),
+        (-1.9, 0.0),
+        (12.0, 5.0 * math.radians(10.0)),
+        (-7.0, -5.0 * math.radians(5.0)),
+    ):
+        a = math.radians(deg)
+        cmd = guidance(20.0 * np.array([math.cos(a), math.sin(a)]))
+        assert cmd[2] == pytest.approx(yaw_rate), deg
+        assert cmd[0] == pytest.approx(0.05 * 20.0 * math.cos(a))  # translation as eq. (9)
+
+
 def test_rate_limits_bound_the_change_per_tick():
     cfg = GuidanceConfig(filter_tau_s=0.0, hysteresis_n=0.0, rate_limits=(2.0, 2.0, 4.0))
     guidance = Guidance(cfg, LIMITS, DT)

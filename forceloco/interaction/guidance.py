@@ -5,7 +5,8 @@ pull from behind into backing up. Around it, each part configurable (docs/design
 guidance): (1) a first-order low-pass filter of ξ̂_xy; (2) hysteresis at the dead-zone edge;
 (3) a pull from behind turns the robot round in place, in a direction latched when the pull
 goes behind; (4) inside the dead zone, a weaker pull well off the heading turns the robot in
-place to face it, so it faces the handle before the pull grows; (5) clipping to the trained
+place to face it, so it faces the handle before the pull grows; (5) a small yaw deadband;
+(6) clipping to the trained
 ranges and per-tick rate limits. With every part off it reproduces eq. (9) (plus clipping)
 exactly.
 """
@@ -49,6 +50,10 @@ class GuidanceConfig:
     #: the facing turn reads ξ̂_xy through a slower low-pass, time constant s: a pull that
     #: persists, not the estimate's swing while the robot stands and sways
     face_tau_s: float = 1.0
+    #: while guided, the pull's angle from ahead shrinks by this before ω_z = K3·angle,
+    #: degrees (0 = off): the filtered estimate's sideways jitter on a pull from ahead stays
+    #: inside it, so the yaw command stops flipping sign, for at most this much heading error
+    yaw_deadband_deg: float = 2.0
     #: largest change per second of (v_x m/s, v_y m/s, ω_z rad/s) (inf = off)
     rate_limits: tuple[float, float, float] = (2.0, 2.0, 4.0)
 
@@ -60,6 +65,10 @@ class GuidanceConfig:
             "need 0 < behind_release_deg ≤ behind_deg ≤ 180",
         )
         require(self.face_n > 0.0, f"face_n must be > 0 N (inf = off), got {self.face_n}")
+        require(
+            0.0 <= self.yaw_deadband_deg < 90.0,
+            f"yaw_deadband_deg must lie in [0, 90), got {self.yaw_deadband_deg}",
+        )
         require(self.face_tau_s >= 0.0, f"face_tau_s must be ≥ 0 s, got {self.face_tau_s}")
         require(
             0.0 <= self.face_release_deg <= self.face_deg <= 180.0,
@@ -75,6 +84,7 @@ PAPER = GuidanceConfig(
     behind_deg=180.0,
     behind_release_deg=180.0,
     face_n=math.inf,
+    yaw_deadband_deg=0.0,
     rate_limits=(math.inf, math.inf, math.inf),
 )
 
@@ -121,7 +131,11 @@ class Guidance:
             self.turn = 0.0
         if self.turn != 0.0:
             return np.array([0.0, 0.0, self.turn * self.limits[2]])  # round in place
-        return leash_command(f, dead_zone=0.0, gains=GAINS)
+        command = leash_command(f, dead_zone=0.0, gains=GAINS)
+        yaw_angle = command[2] / GAINS[2]  # eq. (9)'s atan2, in (−π, π]
+        shrunk = max(abs(yaw_angle) - math.radians(self.cfg.yaw_deadband_deg), 0.0)
+        command[2] = GAINS[2] * math.copysign(shrunk, yaw_angle)
+        return command
 
     def _face(self, f: np.ndarray) -> np.ndarray:
         """Inside the dead zone: turn in place towards a pull `f` (slowly filtered) of more
