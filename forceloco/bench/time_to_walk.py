@@ -126,11 +126,11 @@ def run(
     done = {}
     if json_path.is_file():  # a continued measurement keeps the rows already checked
         done = {r["iteration"]: r for r in json.loads(json_path.read_text()).get("rows", [])}
+    settings = CheckSettings(robots=robots, seconds=seconds, force_robots=force_robots)
     for row in saved:
         if row["iteration"] in done:
             result["rows"].append(done[row["iteration"]])
             continue
-        settings = CheckSettings(robots=robots, seconds=seconds, force_robots=force_robots)
         figures = check(Path(row["checkpoint"]), settings, progress=False)
         rmse = figures["force"]["force_rmse_n"]
         result["rows"].append(

@@ -35,11 +35,11 @@ def sim_to_sim(
     """The same runtime and scenario in the training physics and in Menagerie's contact
     settings at dt 0.002 s (PD at 500 Hz); the summaries of both and their differences.
     `force_base`: a constant force (3,) N, base frame, on the trunk (with `command`)."""
+    if leash is not None and force_base is not None:
+        raise UsageError("--force goes with --command, not with --leash")
     out: dict[str, dict] = {}
     for name, (contacts, dt) in PHYSICS.items():
         if leash is not None:
-            if force_base is not None:
-                raise UsageError("--force goes with --command, not with --leash")
             result = leash_trial(runtime, leash, seconds, contacts, dt, payload_kg, guidance=guidance)
         else:
             sim = SimGo1(contacts, dt, payload_kg)

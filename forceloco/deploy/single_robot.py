@@ -159,6 +159,7 @@ def simulate(
     weight = np.array([0.0, 0.0, -go1.GRAVITY * sim.payload_kg])
     limits = tuple(runtime.spec["command_limits"])  # the model's own trained ranges
     guidance = Guidance(leash.guidance, limits, go1.CONTROL_DT) if leash is not None else None
+    external = leash.external if leash is not None else constant_force(pushed)
     for k in range(steps):
         t = k * go1.CONTROL_DT
         pull_world = np.zeros(3)
@@ -186,7 +187,7 @@ def simulate(
             log.setdefault(key, []).append(value)
         if on_tick is not None:
             on_tick(sim, row)
-        sim.tick(out.q_des, leash.external if leash is not None else constant_force(pushed))
+        sim.tick(out.q_des, external)
         if sim.overturned():
             fell = True
             break

@@ -7,21 +7,19 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from forceloco.errors import UsageError
+from forceloco.config import require
 
 Backend = Literal["mujoco", "warp"]
 
 
 def _at_least_one(**counts: int) -> None:
     for name, count in counts.items():
-        if count < 1:
-            raise UsageError(f"--{name.replace('_', '-')} must be at least 1, got {count}")
+        require(count >= 1, f"--{name.replace('_', '-')} must be at least 1, got {count}")
 
 
 def _positive(**lengths: float) -> None:
     for name, seconds in lengths.items():
-        if not seconds > 0:
-            raise UsageError(f"--{name.replace('_', '-')} must be > 0 s, got {seconds}")
+        require(seconds > 0, f"--{name.replace('_', '-')} must be > 0 s, got {seconds}")
 
 
 @dataclass(frozen=True)
@@ -44,8 +42,7 @@ class CheckSettings:
     def __post_init__(self) -> None:
         _at_least_one(robots=self.robots, force_robots=self.force_robots)
         _positive(seconds=self.seconds, force_seconds=self.force_seconds)
-        if self.friction is not None and not self.friction > 0:
-            raise UsageError(f"--friction must be > 0, got {self.friction}")
+        require(self.friction is None or self.friction > 0, f"--friction must be > 0, got {self.friction}")
 
 
 @dataclass(frozen=True)

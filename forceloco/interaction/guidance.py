@@ -6,9 +6,8 @@ guidance): (1) a first-order low-pass filter of ξ̂_xy; (2) hysteresis at the d
 (3) a pull from behind turns the robot round in place, in a direction latched when the pull
 goes behind; (4) inside the dead zone, a weaker pull well off the heading turns the robot in
 place to face it, so it faces the handle before the pull grows; (5) a small yaw deadband;
-(6) clipping to the trained
-ranges and per-tick rate limits. With every part off it reproduces eq. (9) (plus clipping)
-exactly.
+(6) clipping to the trained ranges and per-tick rate limits. With every part off it
+reproduces eq. (9) (plus clipping) exactly.
 """
 
 from __future__ import annotations

@@ -17,7 +17,7 @@ import tyro
 
 from forceloco.config import changed_fields, flag_names
 from forceloco.errors import UsageError
-from forceloco.train.config import TrainConfig, config_from_dict, preset_config
+from forceloco.train.config import PRESETS, TrainConfig, config_from_dict, preset_config
 
 #: with --resume only these may differ from the run's saved config
 RESUMABLE = ("iterations", "env")
@@ -57,7 +57,7 @@ def command(argv: Sequence[str]) -> Callable[..., None]:
             raise UsageError("--resume continues a run with its own saved config; drop --preset")
         run_dir, base = run_config(log_root, resume_name)
     else:
-        base = preset_config(preset if preset in ("smoke", "cpu", "paper") else DEFAULT_PRESET)
+        base = preset_config(preset if preset in PRESETS else DEFAULT_PRESET)  # tyro names a bad one
 
     def train(
         config: Annotated[TrainConfig, tyro.conf.arg(name="")] = base,
