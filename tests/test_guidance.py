@@ -145,7 +145,7 @@ def test_new_handle_paths():
     stopgo = HandlePath("stopgo", stops=((3.0, 2.0),))
     assert stopgo.handle(3.0, origin)[0] == stopgo.handle(5.0, origin)[0]  # stopped 3–5 s
     assert stopgo.handle(6.0, origin)[0] == pytest.approx(stopgo.handle(3.0, origin)[0] + 0.7)
-    fig8 = HandlePath("figure8", radius=1.0)
+    fig8 = HandlePath("figure8", loop_radius=1.0)
     s = np.linspace(0.0, 4 * np.pi, 400)
     pts = fig8.planar(s)
     assert pts[:, 1].max() == pytest.approx(2.0, abs=1e-3) and pts[:, 1].min() == pytest.approx(

@@ -134,10 +134,21 @@ def test_turn180_ends_heading_back_and_circle_keeps_its_radius():
     turn = HandlePath("turn180", radius=0.8, straight_m=3.0)
     end = turn.planar(np.array(3.0 + np.pi * 0.8 + 2.0))
     np.testing.assert_allclose(end, [1.0, 1.6], atol=1e-9)
-    circle = HandlePath("circle", radius=0.8).planar(np.linspace(0.0, 10.0, 50))
+    circle = HandlePath("circle", loop_radius=0.8).planar(np.linspace(0.0, 10.0, 50))
     np.testing.assert_allclose(np.linalg.norm(circle - [0.0, 0.8], axis=1), 0.8)
     with pytest.raises(ValueError, match="unknown leash path"):
         HandlePath("zigzag")
+
+
+def test_loops_ask_a_turn_rate_well_inside_the_trained_yaw_range():
+    # a follower ends up near a loop's centre and turns at the handle's angular rate
+    for name in ("circle", "figure8"):
+        path = HandlePath(name)
+        rate = path.speed / path.loop_radius
+        assert rate <= 0.6 * CommandConfig().ang_vel_z
+        s = np.linspace(0.0, 2 * np.pi * path.loop_radius, 400)
+        heading = np.unwrap(np.arctan2(*np.diff(path.planar(s), axis=0).T[::-1]))
+        assert abs(heading[-1] - heading[0]) == pytest.approx(2 * np.pi, abs=0.05)  # one loop
 
 
 def test_distance_to_path():

@@ -25,10 +25,11 @@ from forceloco.interaction.leash import DEAD_ZONE, GAINS, leash_command
 class GuidanceConfig:
     """Guidance parameters; defaults on (docs/design.md, Leash guidance)."""
 
-    #: low-pass time constant on ξ̂_xy, s (0 = off). A first-order filter's 10–90 % rise time
-    #: is 2.2 τ = 0.22 s, the estimator's own measured rise time, so the filter removes jitter
-    #: faster than the estimate can truly change
-    filter_tau_s: float = 0.1
+    #: low-pass time constant on ξ̂_xy, s (0 = off). Twice the estimator's own: the filter's
+    #: 10–90 % rise time is 2.2 τ = 0.44 s against the estimator's measured 0.22 s. At τ = 0.1 s
+    #: the walking jitter of the cpu recipe's checkpoint still flipped the yaw command up to
+    #: 2.5 times per second (docs/design.md, Leash guidance)
+    filter_tau_s: float = 0.2
     #: half-width of the hysteresis band around the dead zone F_d, N (0 = off): guidance starts
     #: above F_d + h and stops below F_d − h
     hysteresis_n: float = 2.0
@@ -52,7 +53,7 @@ class GuidanceConfig:
     #: while guided, the pull's angle from ahead shrinks by this before ω_z = K3·angle,
     #: degrees (0 = off): the filtered estimate's sideways jitter on a pull from ahead stays
     #: inside it, so the yaw command stops flipping sign, for at most this much heading error
-    yaw_deadband_deg: float = 2.0
+    yaw_deadband_deg: float = 3.0
     #: largest change per second of (v_x m/s, v_y m/s, ω_z rad/s) (inf = off)
     rate_limits: tuple[float, float, float] = (2.0, 2.0, 4.0)
 

@@ -46,7 +46,11 @@ class HandlePath:
     height: float = 0.35
     lead: float = 0.75
     straight_m: float = 3.0  # turn180: the legs before and after the turn
-    radius: float = 0.8  # turn180, circle, figure8 and behind: turning radius, m
+    radius: float = 0.8  # turn180 and behind: turning radius, m
+    #: circle and figure8: loop radius, m. The follower ends up near the loop's centre and must
+    #: turn at the handle's angular rate speed/loop_radius; 1.2 m asks 0.58 rad/s, well inside
+    #: the trained 1 rad/s (0.8 m asks 0.875 rad/s, and the robot lags at its yaw limit)
+    loop_radius: float = 1.2
     #: stopgo: (start s, duration s) of each stop of the handle
     stops: tuple[tuple[float, float], ...] = ((6.0, 3.0), (13.0, 3.0))
 
@@ -58,6 +62,8 @@ class HandlePath:
         """Points (..., 2), m, at arc lengths s (...,) m, relative to the path's start."""
         s = np.asarray(s, dtype=float)
         r, a = self.radius, self.straight_m
+        if self.name in ("circle", "figure8"):
+            r = self.loop_radius
         if self.name in ("straight", "stopgo"):
             return np.stack([s, np.zeros_like(s)], axis=-1)
         if self.name == "circle":
