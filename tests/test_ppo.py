@@ -116,3 +116,59 @@ def test_parameter_groups_context_scaled_and_critic_fixed():
     ppo.set_learning_rate(1e-5)  # the schedule moves actor and context, not the critic
     assert sorted(g["lr"] for g in ppo.optimizer.param_groups) == pytest.approx([1e-6, 1e-5, 1e-3])
     assert sum(len(g["params"]) for g in ppo.optimizer.param_groups) == len(list(policy.parameters()))
+
+
+def _filled_storage(policy: ActorCritic, steps: int = 2, envs: int = 32) -> RolloutStorage:
+    storage = RolloutStorage(steps, envs, store_history=policy.context.uses_history)
+    for _ in range(steps):
+        raw = {
+            "policy": torch.randn(envs, 45),
+            "history": torch.randn(envs, 450),
+            "critic": torch.randn(envs, 51),
+            "targets": torch.randn(envs, 6),
+        }
+        policy.update_normalizers(raw)
+        x = policy.normalize(raw)
+        with torch.no_grad(), ppo.precision(CFG.bf16):
+            out = policy.act(x)
+        storage.add_step(x, raw, out, torch.randn(envs), torch.zeros(envs))
+    storage.compute_returns(torch.zeros(envs), 0.99, 0.95)
+    return storage
+
+
+def test_actor_schedule_kl_ignores_context_steps():
+    """schedule_kl "actor": a change of the context encoder alone moves the policy's KL but not
+    the schedule's; a change of the actor moves both."""
+    torch.manual_seed(0)
+    policy = ActorCritic("ours")
+    storage = _filled_storage(policy)
+    learner = ppo.PPO(policy, ppo.PPOConfig(schedule_kl="actor"))
+    learner._store_rollout_context(storage)
+    batch = storage.minibatches(1, torch.Generator().manual_seed(0))[0]
+
+    def kls() -> tuple[float, float]:
+        with torch.no_grad(), ppo.precision(CFG.bf16):
+            mean, _ = policy.actor_mean(batch)
+        mean, std = mean.float(), policy.std
+        full = float(ppo.gaussian_kl(batch["mean"], std, mean, std))
+        actor = float(ppo.gaussian_kl(batch["mean"], std, learner._schedule_mean(batch, mean), std))
+        return full, actor
+
+    assert kls() == pytest.approx((0.0, 0.0), abs=1e-6)
+    with torch.no_grad():
+        last = policy.context.estimator[-1].weight
+        last.add_(torch.randn_like(last))
+    full, actor = kls()
+    assert full > 1e-3 and actor == pytest.approx(0.0, abs=1e-6)
+    with torch.no_grad():
+        last = policy.actor[-1].weight
+        last.add_(torch.randn_like(last))
+    assert kls()[1] > 1e-3
+
+
+@pytest.mark.parametrize("variant", ["ours", "dr", "ia", "oracle"])
+def test_update_with_the_actor_schedule_kl(variant):
+    torch.manual_seed(0)
+    policy = ActorCritic(variant)
+    out = ppo.PPO(policy, ppo.PPOConfig(schedule_kl="actor")).update(_filled_storage(policy))
+    assert np.isfinite(list(out.values())).all() and out["kl"] > 0.0

@@ -4,6 +4,7 @@ and the CLI load fast."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 
 @dataclass(frozen=True)
@@ -26,6 +27,10 @@ class PPOConfig:
     #: the actor's (measured by `forceloco bench kl`), so with one lr the adaptive-KL schedule
     #: held everything near 1e−5; at 0.1 both make a like share of the KL (docs/design.md, PPO)
     context_lr_scale: float = 0.1
+    #: what the adaptive-KL schedule measures: "policy", the KL of the whole policy (rsl_rl),
+    #: or "actor", the KL with the context held at its rollout values, so that the context
+    #: encoder's supervised steps do not throttle the actor's learning rate (docs/design.md, PPO)
+    schedule_kl: Literal["policy", "actor"] = "policy"
     #: the critic's learning rate, held fixed (None: it follows the schedule like the rest).
     #: The critic moves no action, so the KL schedule has nothing to guard in it; tied to the
     #: schedule it learned at ≈ 1e−4 and below (docs/design.md, PPO)

@@ -87,12 +87,32 @@ class PPO:
         for group in self.optimizer.param_groups:
             group["lr"] = group.get("fixed_lr") or lr * group["lr_scale"]
 
+    @torch.no_grad()
+    def _store_rollout_context(self, storage: RolloutStorage) -> None:
+        """storage.data["context"] (T, N, k): the context of every sample before the update
+        (the stored inputs are normalized as at rollout time, so it is the rollout's)."""
+        flat = {n: v.reshape(-1, *v.shape[2:]) for n, v in storage.data.items()}
+        with precision(self.cfg.bf16, self.device):
+            context = self.policy.context(flat).float()
+        storage.data["context"] = context.reshape(storage.steps, storage.num_envs, -1)
+
+    def _schedule_mean(self, batch: dict[str, torch.Tensor], mean: torch.Tensor) -> torch.Tensor:
+        """The action mean whose KL the schedule reads: the policy's own, or (schedule_kl
+        "actor") the actor's on the rollout context."""
+        if self.cfg.schedule_kl == "policy":
+            return mean
+        inputs = torch.cat([batch["policy"], batch["context"].to(batch["policy"].dtype)], dim=-1)
+        with precision(self.cfg.bf16, self.device):
+            return self.policy.actor(inputs).float()
+
     def update(self, storage: RolloutStorage) -> dict[str, float]:
         """5 epochs × 4 minibatches over the rollout; returns mean losses and the final lr."""
         cfg, policy = self.cfg, self.policy
         sums = {"surrogate": 0.0, "value": 0.0, "entropy": 0.0, "aux": 0.0, "kl": 0.0}
         count = 0
         old_std = policy.std.detach().clone()  # state-independent: the rollout's std
+        if cfg.schedule_kl == "actor":
+            self._store_rollout_context(storage)
         for _ in range(cfg.epochs):
             for batch in storage.minibatches(cfg.minibatches, self.generator):
                 x = dict(batch)
@@ -107,7 +127,7 @@ class PPO:
                 entropy = dist.entropy().sum(-1).mean()
 
                 with torch.no_grad():
-                    kl = float(gaussian_kl(batch["mean"], old_std, mean, std))
+                    kl = float(gaussian_kl(batch["mean"], old_std, self._schedule_mean(batch, mean), std))
                 self.set_learning_rate(adapt_learning_rate(self.learning_rate, kl, cfg))
 
                 surrogate = surrogate_loss(log_prob, batch["log_prob"], batch["advantages"], cfg.clip)

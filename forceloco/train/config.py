@@ -51,12 +51,13 @@ PRESETS: dict[str, dict[str, Any]] = {
     "smoke": {"num_envs": 16, "steps_per_env": 8, "iterations": 3, "save_interval": 2},
     # the two-core recipe (docs/training.md, "The cpu recipe"): 1024 envs, about 3.3 h on two
     # cores; command reversals and physics randomization for robustness, the context encoder
-    # at 0.3 × the scheduled learning rate (docs/training.md, "Learning rate")
+    # at 0.3 × the scheduled learning rate, scheduled on the actor's KL (docs/training.md,
+    # "Learning rate")
     "cpu": {
         "num_envs": 1024,
         "iterations": 3600,
         "save_interval": 25,
-        "ppo": {"context_lr_scale": 0.3},
+        "ppo": {"context_lr_scale": 0.3, "schedule_kl": "actor"},
         "env": {
             "commands": {"reversal_share": 0.25},
             "randomization": {
