@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${BIN:-.venv/bin}
-SEED=${SEED:-1}
+SEED=${SEED:-7}                 # the pilots' seed: a pilot of the final preset is the Ours run
 LOGS=${LOGS:-logs}
 ROBOTS=${ROBOTS:-64}            # per sweep condition (paper: 4096)
 SURVIVAL_ROBOTS=${SURVIVAL_ROBOTS:-1024}   # per survival case (the paper's count)
@@ -23,6 +23,19 @@ sys.exit(0 if path.is_file() and checkpoint.load(path)["iteration"] == int(sys.a
 PY
 }
 
+same_recipe() {  # does run folder $1 hold the cpu preset as the code has it now?
+  "$BIN/python" - "$1" <<'PY'
+import json, sys
+from pathlib import Path
+from forceloco.train.config import config_from_dict, preset_drift
+run = Path(sys.argv[1])
+drift = preset_drift(config_from_dict(json.loads((run / "config.json").read_text())))
+if drift:
+    sys.exit(f"{run} was trained with another recipe ({', '.join(drift)} differ from its preset "
+             "now); move it aside or set LOGS to another folder")
+PY
+}
+
 for variant in ours dr ia oracle; do
   run="$LOGS/${variant}_cpu_s$SEED"
   command="forceloco train --variant $variant --preset cpu --seed $SEED --run-name ${variant}_cpu_s$SEED"
@@ -31,6 +44,7 @@ for variant in ours dr ia oracle; do
     continue
   fi
   if compgen -G "$run/model_*.pt" > /dev/null; then
+    same_recipe "$run"
     "$BIN/forceloco" train --resume "$run" --no-progress
   else
     "$BIN/forceloco" train --variant "$variant" --preset cpu --seed "$SEED" --run-name "${variant}_cpu_s$SEED" \

@@ -8,7 +8,7 @@ import pytest
 from forceloco import cli
 from forceloco.config import changed_fields, flag_names
 from forceloco.train import checkpoint, command
-from forceloco.train.config import preset_config
+from forceloco.train.config import preset_config, preset_drift
 from forceloco.train.runner import train
 
 
@@ -94,3 +94,10 @@ def test_resume_changes_only_iterations_and_env_of_the_saved_config(tmp_path, ca
     with pytest.raises(SystemExit):
         cli.main(["train", "--resume", "nothing", "--log-root", str(root)])
     assert "no run folder" in capsys.readouterr().err
+
+
+def test_preset_drift_names_what_a_run_changed_from_its_preset():
+    run = preset_config("cpu", variant="dr", seed=3, iterations=10)
+    assert preset_drift(run) == []  # variant, seed and budget are the run's own
+    old = preset_config("cpu", ppo={"context_lr_scale": 0.1}, env={"commands": {"resample_s": 5.0}})
+    assert sorted(preset_drift(old)) == ["--env.commands.resample-s", "--ppo.context-lr-scale"]

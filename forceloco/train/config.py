@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from forceloco.algo.config import PPOConfig
-from forceloco.config import ConfigError, apply_overrides, from_dict, require
+from forceloco.config import ConfigError, apply_overrides, changed_fields, flag_names, from_dict, require
 from forceloco.env.config import EnvConfig
 
 Variant = Literal["ours", "dr", "ia", "oracle"]
@@ -84,3 +84,12 @@ def preset_config(preset: Preset, **changes: Any) -> TrainConfig:
 def config_from_dict(data: dict[str, Any]) -> TrainConfig:
     """The TrainConfig a run folder or checkpoint saved (`to_dict`'s nested dict)."""
     return from_dict(TrainConfig, data)
+
+
+def preset_drift(config: TrainConfig) -> list[str]:
+    """Flags in which a run's config differs from its preset's as the code has it now (same
+    variant, seed and iterations); empty when the run is the preset's recipe."""
+    base = preset_config(
+        config.preset, variant=config.variant, seed=config.seed, iterations=config.iterations
+    )
+    return flag_names(changed_fields(base, config))
