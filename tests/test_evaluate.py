@@ -94,3 +94,13 @@ def test_bad_input_is_one_clear_line(smoke_checkpoints, capsys):
     with pytest.raises(SystemExit):
         cli.main(["evaluate", "--checkpoint", "ours=/nonexistent", "--out", "/tmp/x"])
     assert "not found" in capsys.readouterr().err
+
+
+def test_friction_diagnostic_reaches_every_protocol_env():
+    plain = protocols._eval_env(2, protocols.Settings())
+    slippery = protocols._eval_env(2, protocols.Settings(friction=0.3))
+    feet = plain.backend._contact_geoms
+    np.testing.assert_allclose(plain.backend._friction[:, feet, 0], 0.7)  # §IV-B
+    np.testing.assert_allclose(slippery.backend._friction[:, feet, 0], 0.3)
+    with pytest.raises(ValueError, match="friction"):
+        protocols.Settings(friction=-1.0)

@@ -41,6 +41,8 @@ def _eval_env(n: int, s: Settings, backend=None, robots: int | None = None) -> G
     keys = None if robots is None else np.tile(np.arange(robots), n // robots)
     config = dataclasses.replace(eval_config(), backend=s.backend, device=s.device)
     env = Go1Env(n, seed=s.seed, config=config, backend=backend, robot_keys=keys)
+    if s.friction is not None:
+        env.set_friction(s.friction)
     env.reset()
     return env
 

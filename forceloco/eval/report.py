@@ -141,7 +141,9 @@ def render(results: dict[str, dict], budget: dict[str, dict], settings: dict) ->
         "",
         f"Robots per condition: {settings['robots']} (paper: 4096); survival robots per case: "
         f"{settings['survival_robots']} (paper: 1024); rollouts {settings['seconds']:.0f} s; "
-        f"seed {settings['seed']}. Simulated in MuJoCo (the paper used Isaac Gym).",
+        f"seed {settings['seed']}"
+        + ("" if settings.get("friction") is None else f"; friction {settings['friction']:g} (§IV-B: 0.7)")
+        + ". Simulated in MuJoCo (the paper used Isaac Gym).",
         "",
         "| method | checkpoint | training budget |",
         "|---|---|---|",

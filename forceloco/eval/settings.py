@@ -58,7 +58,10 @@ class Settings:
     #: trial always runs on the CPU batch backend)
     backend: Backend = "mujoco"
     device: str = "cpu"  # with backend warp: cpu or cuda
+    #: diagnostic: the feet-and-floor friction coefficient of every protocol instead of 0.7
+    friction: float | None = None
 
     def __post_init__(self) -> None:
         _at_least_one(robots=self.robots, survival_robots=self.survival_robots)
         _positive(seconds=self.seconds)
+        require(self.friction is None or self.friction > 0, f"--friction must be > 0, got {self.friction}")
