@@ -121,10 +121,12 @@ def leash(
     Args:
         checkpoint: checkpoint file or folder (exported in memory), or
         onnx: an export folder (model.onnx + layout.json).
-        path: the handle's path: straight, turn180 (a 180° turn), circle (small radius),
-            figure8, stopgo (the handle stops twice for 3 s), behind (it walks round behind).
+        path: the handle's path: straight, turn180 (a 180° turn, radius 0.8 m),
+            circle (radius 1.2 m), figure8 (two 1.2 m loops),
+            stopgo (the handle stops twice for 3 s), behind (it walks round behind).
         map: guided (eq. (9) inside the guidance layer: filter, hysteresis, turn-round,
-            rate limits) or paper (eq. (9) alone, clipped to the trained ranges).
+            facing turn, yaw deadband, rate limits) or paper (eq. (9) alone, clipped to the
+            trained ranges).
         seconds: trial length, s.
         out: output folder.
         video: also render an MP4 (slow on a CPU: about 10 frames/s).
