@@ -101,9 +101,8 @@ class PPO:
         "actor") the actor's on the rollout context."""
         if self.cfg.schedule_kl == "policy":
             return mean
-        inputs = torch.cat([batch["policy"], batch["context"].to(batch["policy"].dtype)], dim=-1)
         with precision(self.cfg.bf16, self.device):
-            return self.policy.actor(inputs).float()
+            return self.policy.actor_on(batch["policy"], batch["context"]).float()
 
     def update(self, storage: RolloutStorage) -> dict[str, float]:
         """5 epochs × 4 minibatches over the rollout; returns mean losses and the final lr."""

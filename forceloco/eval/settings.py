@@ -22,6 +22,10 @@ def _positive(**lengths: float) -> None:
         require(seconds > 0, f"--{name.replace('_', '-')} must be > 0 s, got {seconds}")
 
 
+def _friction(friction: float | None) -> None:
+    require(friction is None or friction > 0, f"--friction must be > 0, got {friction}")
+
+
 @dataclass(frozen=True)
 class CheckSettings:
     """`forceloco check`: a walking test over the full command ranges and a force test."""
@@ -42,7 +46,7 @@ class CheckSettings:
     def __post_init__(self) -> None:
         _at_least_one(robots=self.robots, force_robots=self.force_robots)
         _positive(seconds=self.seconds, force_seconds=self.force_seconds)
-        require(self.friction is None or self.friction > 0, f"--friction must be > 0, got {self.friction}")
+        _friction(self.friction)
 
 
 @dataclass(frozen=True)
@@ -64,4 +68,4 @@ class Settings:
     def __post_init__(self) -> None:
         _at_least_one(robots=self.robots, survival_robots=self.survival_robots)
         _positive(seconds=self.seconds)
-        require(self.friction is None or self.friction > 0, f"--friction must be > 0, got {self.friction}")
+        _friction(self.friction)

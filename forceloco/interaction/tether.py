@@ -61,9 +61,8 @@ class HandlePath:
     def planar(self, s: np.ndarray) -> np.ndarray:
         """Points (..., 2), m, at arc lengths s (...,) m, relative to the path's start."""
         s = np.asarray(s, dtype=float)
-        r, a = self.radius, self.straight_m
-        if self.name in ("circle", "figure8"):
-            r = self.loop_radius
+        r = self.loop_radius if self.name in ("circle", "figure8") else self.radius
+        a = self.straight_m
         if self.name in ("straight", "stopgo"):
             return np.stack([s, np.zeros_like(s)], axis=-1)
         if self.name == "circle":

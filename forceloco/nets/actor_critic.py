@@ -67,7 +67,11 @@ class ActorCritic(nn.Module):
                 )
             size = layout.TARGETS.size
             actor_context = torch.cat([x["targets"].to(context.dtype), context[:, size:]], dim=-1)
-        return self.actor(torch.cat([x["policy"], actor_context.to(x["policy"].dtype)], dim=-1)), context
+        return self.actor_on(x["policy"], actor_context), context
+
+    def actor_on(self, policy_obs: torch.Tensor, context: torch.Tensor) -> torch.Tensor:
+        """Action mean (B, 12) of the actor on normalized ō (B, 45) and a given context (B, k)."""
+        return self.actor(torch.cat([policy_obs, context.to(policy_obs.dtype)], dim=-1))
 
     def value(self, x: Inputs) -> torch.Tensor:
         return self.critic(x["critic"]).squeeze(-1)
