@@ -2,28 +2,37 @@
 # The paper's comparison (§IV) on two cores, resumably: train Ours, DR, IA and Oracle with the
 # one cpu recipe (same seed and budget), ship each to checkpoints/<variant>/ (final checkpoint,
 # no picking), then evaluate all four together into docs/results/comparison/.
-# Rerun it after an interruption: finished variants are skipped, a started run is resumed,
-# and evaluation skips the protocols already written (--resume).
+# Rerun it after an interruption: shipped variants are skipped, a started run is resumed, a
+# finished one is shipped without training, and evaluation skips the protocols already
+# written (--resume). The variables below change where it writes and how much it evaluates
+# (tests/test_reproduce.py runs it on the smoke preset in a temporary folder).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${BIN:-.venv/bin}
 SEED=${SEED:-7}                 # the pilots' seed: a pilot of the final preset is the Ours run
+PRESET=${PRESET:-cpu}
 LOGS=${LOGS:-logs}
+CKPTS=${CKPTS:-checkpoints}
+OUT=${OUT:-docs/results/comparison}
 ROBOTS=${ROBOTS:-64}            # per sweep condition (paper: 4096)
 SURVIVAL_ROBOTS=${SURVIVAL_ROBOTS:-1024}   # per survival case (the paper's count)
-ITERATIONS=$("$BIN/python" -c "from forceloco.train.config import preset_config; print(preset_config('cpu').iterations)")
+EVAL_SECONDS=${EVAL_SECONDS:-30}           # sweep and survival rollouts (the paper's 30 s)
+ITERATIONS=$("$BIN/python" -c "import sys; from forceloco.train.config import preset_config; print(preset_config(sys.argv[1]).iterations)" "$PRESET")
 
-shipped_final() {  # is checkpoints/$1 the recipe's final checkpoint?
+at_final() {  # is checkpoint $1 (a shipped model.pt, or a run folder's newest) at the final iteration?
   "$BIN/python" - "$1" "$ITERATIONS" <<'PY'
 import sys
 from pathlib import Path
 from forceloco.train import checkpoint
-path = Path("checkpoints") / sys.argv[1] / "model.pt"
+path = Path(sys.argv[1])
+if path.is_dir():
+    found = checkpoint.all_checkpoints(path)
+    path = found[-1] if found else path / "none"
 sys.exit(0 if path.is_file() and checkpoint.load(path)["iteration"] == int(sys.argv[2]) else 1)
 PY
 }
 
-same_recipe() {  # does run folder $1 hold the cpu preset as the code has it now?
+same_recipe() {  # does run folder $1 hold its preset as the code has it now?
   "$BIN/python" - "$1" <<'PY'
 import json, sys
 from pathlib import Path
@@ -31,31 +40,32 @@ from forceloco.train.config import config_from_dict, preset_drift
 run = Path(sys.argv[1])
 drift = preset_drift(config_from_dict(json.loads((run / "config.json").read_text())))
 if drift:
-    sys.exit(f"{run} was trained with another recipe ({', '.join(drift)} differ from its preset "
-             "now); move it aside or set LOGS to another folder")
+    sys.exit(f"{run} was trained with another recipe (not as its preset has them now: "
+             f"{', '.join(drift)}); move it aside or set LOGS to another folder")
 PY
 }
 
 for variant in ours dr ia oracle; do
-  run="$LOGS/${variant}_cpu_s$SEED"
-  command="forceloco train --variant $variant --preset cpu --seed $SEED --run-name ${variant}_cpu_s$SEED"
-  if shipped_final "$variant"; then
-    echo "$variant: checkpoints/$variant is the final checkpoint ($ITERATIONS iterations), skipped"
+  name="${variant}_${PRESET}_s$SEED"
+  run="$LOGS/$name"
+  command="forceloco train --variant $variant --preset $PRESET --seed $SEED --run-name $name"
+  if at_final "$CKPTS/$variant/model.pt"; then
+    echo "$variant: $CKPTS/$variant is the final checkpoint ($ITERATIONS iterations), skipped"
     continue
   fi
   if compgen -G "$run/model_*.pt" > /dev/null; then
     same_recipe "$run"
-    "$BIN/forceloco" train --resume "$run" --no-progress
+    at_final "$run" || "$BIN/forceloco" train --resume "$run" --no-progress
   else
-    "$BIN/forceloco" train --variant "$variant" --preset cpu --seed "$SEED" --run-name "${variant}_cpu_s$SEED" \
+    "$BIN/forceloco" train --variant "$variant" --preset "$PRESET" --seed "$SEED" --run-name "$name" \
       --log-root "$LOGS" --no-progress
   fi
-  "$BIN/python" scripts/ship_checkpoint.py "$run" "checkpoints/$variant" --command "$command"
+  "$BIN/python" scripts/ship_checkpoint.py "$run" "$CKPTS/$variant" --command "$command"
 done
 
 "$BIN/forceloco" evaluate \
-  --checkpoint ours=checkpoints/ours --checkpoint dr=checkpoints/dr \
-  --checkpoint ia=checkpoints/ia --checkpoint oracle=checkpoints/oracle \
+  --checkpoint ours="$CKPTS/ours" --checkpoint dr="$CKPTS/dr" \
+  --checkpoint ia="$CKPTS/ia" --checkpoint oracle="$CKPTS/oracle" \
   --protocol all --robots "$ROBOTS" --survival-robots "$SURVIVAL_ROBOTS" \
-  --out docs/results/comparison --resume --no-progress
-echo "wrote docs/results/comparison/report.md and summary.json"
+  --seconds "$EVAL_SECONDS" --out "$OUT" --resume --no-progress
+echo "wrote $OUT/report.md and summary.json"

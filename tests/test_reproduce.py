@@ -1,0 +1,69 @@
+"""scripts/reproduce.sh end to end on the smoke preset: four variants trained, shipped and
+evaluated together, then rerun after the interruptions it must survive."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from forceloco.train import checkpoint
+
+ROOT = Path(__file__).resolve().parents[1]
+VARIANTS = ("ours", "dr", "ia", "oracle")
+
+
+def reproduce(tmp: Path) -> subprocess.CompletedProcess:
+    env = {
+        **os.environ,
+        "BIN": str(Path(sys.executable).parent),
+        "PRESET": "smoke",
+        "LOGS": str(tmp / "logs"),
+        "CKPTS": str(tmp / "checkpoints"),
+        "OUT": str(tmp / "comparison"),
+        "ROBOTS": "1",
+        "SURVIVAL_ROBOTS": "2",
+        "EVAL_SECONDS": "0.5",
+        "OMP_NUM_THREADS": "1",
+    }
+    return subprocess.run(
+        ["bash", str(ROOT / "scripts" / "reproduce.sh")], env=env, capture_output=True, text=True
+    )
+
+
+def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
+    first = reproduce(tmp_path)
+    assert first.returncode == 0, first.stderr[-3000:]
+    summary = json.loads((tmp_path / "comparison" / "summary.json").read_text())
+    assert set(summary["variants"]) == set(VARIANTS)
+    assert summary["robots"]["survival"] == 2
+    assert set(summary["reductions"]) == {"vs_dr", "vs_ia"}
+    for variant in VARIANTS:
+        shipped = checkpoint.load(tmp_path / "checkpoints" / variant / "model.pt")
+        assert (shipped["variant"], shipped["iteration"]) == (variant, 3)
+        assert (
+            f"--variant {variant} --preset smoke --seed 7"
+            in (tmp_path / "checkpoints" / variant / "TRAINING.md").read_text()
+        )
+
+    # Interrupted after training dr but before shipping it: ship it again without training.
+    metrics = tmp_path / "logs" / "dr_smoke_s7" / "metrics.csv"
+    rows = metrics.read_text()
+    (tmp_path / "checkpoints" / "dr" / "model.pt").unlink()
+    second = reproduce(tmp_path)
+    assert second.returncode == 0, second.stderr[-3000:]
+    for variant in ("ours", "ia", "oracle"):
+        assert f"{variant}: {tmp_path}/checkpoints/{variant} is the final checkpoint" in second.stdout
+    assert metrics.read_text() == rows
+    assert checkpoint.load(tmp_path / "checkpoints" / "dr" / "model.pt")["iteration"] == 3
+
+    # A run folder of another recipe is refused, naming the fields that differ.
+    (tmp_path / "checkpoints" / "ia" / "model.pt").unlink()
+    cfg_path = tmp_path / "logs" / "ia_smoke_s7" / "config.json"
+    cfg = json.loads(cfg_path.read_text())
+    cfg_path.write_text(json.dumps({**cfg, "num_envs": cfg["num_envs"] * 2}))
+    third = reproduce(tmp_path)
+    assert third.returncode != 0
+    assert "trained with another recipe (not as its preset has them now: --num-envs)" in third.stderr
