@@ -170,5 +170,7 @@ def test_actor_schedule_kl_ignores_context_steps():
 def test_update_with_the_actor_schedule_kl(variant):
     torch.manual_seed(0)
     policy = ActorCritic(variant)
-    out = ppo.PPO(policy, ppo.PPOConfig(schedule_kl="actor")).update(_filled_storage(policy))
-    assert np.isfinite(list(out.values())).all() and out["kl"] > 0.0
+    learner, storage = ppo.PPO(policy, ppo.PPOConfig(schedule_kl="actor")), _filled_storage(policy)
+    for _ in range(2):  # the second iteration's storage still holds the first one's context
+        out = learner.update(storage)
+        assert np.isfinite(list(out.values())).all() and out["kl"] > 0.0

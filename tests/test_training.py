@@ -7,7 +7,7 @@ import torch
 
 from forceloco.eval.controller import Controller
 from forceloco.train import checkpoint
-from forceloco.train.config import preset_config
+from forceloco.train.config import PRESETS, preset_config
 from forceloco.train.run_folder import RunFolderError
 from forceloco.train.runner import resume, train
 
@@ -75,7 +75,10 @@ def test_a_corrupted_checkpoint_is_refused(ours_run, tmp_path):
 
 @pytest.mark.parametrize("variant", ["dr", "ia", "oracle"])
 def test_every_variant_trains(tmp_path, variant):
-    last = train(preset_config("smoke", variant=variant), tmp_path / variant, progress=False)
+    """Smoke-sized, with the cpu recipe's PPO and env settings (the final runs' algorithm)."""
+    cpu = PRESETS["cpu"]
+    cfg = preset_config("smoke", variant=variant, ppo=cpu["ppo"], env=cpu["env"])
+    last = train(cfg, tmp_path / variant, progress=False)
     ctl = Controller.load(last, variant=variant)
     assert ctl.variant == variant
 

@@ -91,10 +91,10 @@ class PPO:
     def _store_rollout_context(self, storage: RolloutStorage) -> None:
         """storage.data["context"] (T, N, k): the context of every sample before the update
         (the stored inputs are normalized as at rollout time, so it is the rollout's)."""
-        flat = {n: v.reshape(-1, *v.shape[2:]) for n, v in storage.data.items()}
+        flat = {n: v.flatten(0, 1) for n, v in storage.data.items() if n != "context"}
         with precision(self.cfg.bf16, self.device):
-            context = self.policy.context(flat).float()
-        storage.data["context"] = context.reshape(storage.steps, storage.num_envs, -1)
+            context = self.policy.context(flat).float()  # (T·N, k); k = 0 for DR
+        storage.data["context"] = context.unflatten(0, (storage.steps, storage.num_envs))
 
     def _schedule_mean(self, batch: dict[str, torch.Tensor], mean: torch.Tensor) -> torch.Tensor:
         """The action mean whose KL the schedule reads: the policy's own, or (schedule_kl
