@@ -20,7 +20,7 @@ setup: sysdeps $(VENV)/.installed
 
 demo: setup
 	$(BIN)/forceloco play --policy checkpoints/ours --seconds 10 --video out/demo.mp4 --png out/demo.png
-	$(BIN)/forceloco check checkpoints/ours --json out/check.json
+	$(BIN)/forceloco check checkpoints/ours --json out/check.json || [ $$? -eq 1 ]  # 1: a bar missed (printed); 2: an error
 	$(BIN)/forceloco leash --checkpoint checkpoints/ours --path turn180 --out out/leash
 
 lint: setup
