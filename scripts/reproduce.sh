@@ -19,16 +19,16 @@ SURVIVAL_ROBOTS=${SURVIVAL_ROBOTS:-1024}   # per survival case (the paper's coun
 EVAL_SECONDS=${EVAL_SECONDS:-30}           # sweep and survival rollouts (the paper's 30 s)
 ITERATIONS=$("$BIN/python" -c "import sys; from forceloco.train.config import preset_config; print(preset_config(sys.argv[1]).iterations)" "$PRESET")
 
-at_final() {  # is checkpoint $1 (a shipped model.pt, or a run folder's newest) at the final iteration?
+at_final() {  # is folder $1's checkpoint (a shipped model.pt, or a run's newest) at the final iteration?
   "$BIN/python" - "$1" "$ITERATIONS" <<'PY'
 import sys
 from pathlib import Path
 from forceloco.train import checkpoint
-path = Path(sys.argv[1])
-if path.is_dir():
-    found = checkpoint.all_checkpoints(path)
-    path = found[-1] if found else path / "none"
-sys.exit(0 if path.is_file() and checkpoint.load(path)["iteration"] == int(sys.argv[2]) else 1)
+try:
+    final = checkpoint.load(Path(sys.argv[1]))["iteration"] == int(sys.argv[2])  # a folder: its latest
+except checkpoint.CheckpointError:  # none yet, or cut short: train --resume deals with it
+    final = False
+sys.exit(0 if final else 1)
 PY
 }
 
@@ -49,7 +49,7 @@ for variant in ours dr ia oracle; do
   name="${variant}_${PRESET}_s$SEED"
   run="$LOGS/$name"
   command="forceloco train --variant $variant --preset $PRESET --seed $SEED --run-name $name"
-  if at_final "$CKPTS/$variant/model.pt"; then
+  if at_final "$CKPTS/$variant"; then
     echo "$variant: $CKPTS/$variant is the final checkpoint ($ITERATIONS iterations), skipped"
     continue
   fi
