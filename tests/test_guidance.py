@@ -1,6 +1,7 @@
 """The guidance layer around eq. (9), on synthetic force sequences with known answers."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -18,51 +19,72 @@ INF3 = (math.inf, math.inf, math.inf)
 
 
 @settings(max_examples=200, deadline=None)
-@given(st.lists(st.tuples(st.floats(-80, 80), st.floats(-80, 80)), min_size=1, max_size=20))
-def test_paper_setting_is_eq7_clipped_tick_by_tick(forces):
+@given(st.lists(st.tuples(st.floats(-80, 80), st.floats(-80, 80), st.floats(-3, 3)), min_size=1, max_size=20))
+def test_paper_setting_is_eq7_clipped_tick_by_tick(ticks):
     guidance = Guidance(PAPER, LIMITS, DT)
-    for f in forces:
-        np.testing.assert_allclose(guidance(np.array(f)), leash_command(np.array(f), limits=LIMITS))
+    for fx, fy, yaw_rate in ticks:  # the robot's own turning plays no part in eq. (9)
+        f = np.array([fx, fy])
+        np.testing.assert_allclose(guidance(f, yaw_rate), leash_command(f, limits=LIMITS))
+
+
+def test_turn_compensation_removes_the_filters_lag_on_the_robots_own_turn():
+    """A world-fixed 30 N pull seen from a robot turning at ω: in the base frame it rotates at −ω.
+    Turned with the gyro, the filter follows it exactly; unturned, it lags by the first-order
+    filter's phase arg(α / (1 − (1 − α) e^{iω·dt})) ≈ atan(ωτ) = 0.0997 rad at ω = 0.5, τ = 0.2."""
+    omega, tau = 0.5, 0.2
+    cfg = GuidanceConfig(filter_tau_s=tau, hysteresis_n=0.0, yaw_deadband_deg=0.0, rate_limits=INF3)
+    alpha = DT / (tau + DT)
+    phase = np.angle(alpha / (1 - (1 - alpha) * np.exp(1j * omega * DT)))
+    assert phase == pytest.approx(0.0997, abs=1e-3)
+    for compensated, lag in ((True, 0.0), (False, phase)):
+        guidance = Guidance(replace(cfg, turn_compensation=compensated), (10.0, 10.0, 20.0), DT)
+        guidance.force = np.array([30.0, 0.0])  # settled on the pull before the turn
+        for k in range(1, 160):  # turns 1.6 rad: the pull stays ahead of behind_deg
+            seen = -omega * k * DT  # the pull's angle in the base frame, rad
+            cmd = guidance(30.0 * np.array([math.cos(seen), math.sin(seen)]), omega)
+        filtered = math.atan2(guidance.force[1], guidance.force[0])
+        assert filtered - seen == pytest.approx(lag, abs=1e-5), compensated
+        assert cmd[2] == pytest.approx(5.0 * filtered)
 
 
 def test_filter_is_first_order_with_its_time_constant():
     cfg = GuidanceConfig(filter_tau_s=0.1, hysteresis_n=0.0, rate_limits=INF3)
     guidance = Guidance(cfg, (10.0, 10.0, 10.0), DT)
     for _ in range(5):  # 5 ticks = 0.1 s = τ of a step to 40 N ahead
-        cmd = guidance(np.array([40.0, 0.0]))
+        cmd = guidance(np.array([40.0, 0.0]), 0.0)
     alpha = DT / (0.1 + DT)
     expected = 40.0 * (1 - (1 - alpha) ** 5)
     assert guidance.force[0] == pytest.approx(expected)
     assert cmd[0] == pytest.approx(0.05 * expected)
     # alternating ±8 N jitter on f_y around a 30 N pull is cut to well under a third
     guidance.reset()
-    ys = [guidance(np.array([30.0, 8.0 * (-1) ** k]))[2] for k in range(200)]
+    ys = [guidance(np.array([30.0, 8.0 * (-1) ** k]), 0.0)[2] for k in range(200)]
     assert np.ptp(ys[100:]) < np.ptp([leash_command(np.array([30.0, 8.0 * s]))[2] for s in (1, -1)]) / 3
 
 
 def test_hysteresis_engages_above_and_releases_below_the_band():
     cfg = GuidanceConfig(filter_tau_s=0.0, hysteresis_n=2.0, rate_limits=INF3)
     guidance = Guidance(cfg, LIMITS, DT)
-    assert not guidance(np.array([11.0, 0.0])).any()  # 11 N: inside the band, not engaged yet
-    assert guidance(np.array([12.5, 0.0]))[0] == pytest.approx(0.05 * 12.5)
-    assert guidance(np.array([9.0, 0.0]))[0] == pytest.approx(0.05 * 9.0)  # still engaged
-    assert not guidance(np.array([7.9, 0.0])).any()  # below F_d − h: released
-    assert not guidance(np.array([11.0, 0.0])).any()
+    assert not guidance(np.array([11.0, 0.0]), 0.0).any()  # 11 N: inside the band, not engaged yet
+    assert guidance(np.array([12.5, 0.0]), 0.0)[0] == pytest.approx(0.05 * 12.5)
+    assert guidance(np.array([9.0, 0.0]), 0.0)[0] == pytest.approx(0.05 * 9.0)  # still engaged
+    assert not guidance(np.array([7.9, 0.0]), 0.0).any()  # below F_d − h: released
+    assert not guidance(np.array([11.0, 0.0]), 0.0).any()
 
 
 def test_a_pull_from_behind_turns_round_in_place_with_a_latched_direction():
     cfg = GuidanceConfig(filter_tau_s=0.0, hysteresis_n=0.0, rate_limits=INF3)
     guidance = Guidance(cfg, LIMITS, DT)
     angle = math.radians(150)  # from behind, left side
-    cmd = guidance(30 * np.array([math.cos(angle), math.sin(angle)]))
+    cmd = guidance(30 * np.array([math.cos(angle), math.sin(angle)]), 0.0)
     np.testing.assert_allclose(cmd, [0.0, 0.0, 1.0])  # no backing up, full left turn
     # the pull crosses straight behind to the right side: the direction stays latched
     for deg in (175, -179, -170, -140, -100):
         a = math.radians(deg)
-        np.testing.assert_allclose(guidance(30 * np.array([math.cos(a), math.sin(a)])), [0.0, 0.0, 1.0])
+        np.testing.assert_allclose(guidance(30 * np.array([math.cos(a), math.sin(a)]), 0.0), [0.0, 0.0, 1.0])
     a = math.radians(-45)  # back in front: eq. (9) again
     front = 30 * np.array([math.cos(a), math.sin(a)])
-    np.testing.assert_allclose(guidance(front), leash_command(front, limits=LIMITS))
+    np.testing.assert_allclose(guidance(front, 0.0), leash_command(front, limits=LIMITS))
     # eq. (9) alone backs up and flips the yaw command at ±π
     flips = [
         leash_command(30 * np.array([math.cos(math.radians(d)), math.sin(math.radians(d))]))
@@ -77,7 +99,7 @@ def test_a_weak_pull_off_the_heading_turns_the_robot_to_face_it():
     cfg = GuidanceConfig(filter_tau_s=0.0, hysteresis_n=0.0, rate_limits=INF3)
     left = np.array([0.0, 7.0])
     guidance = Guidance(cfg, LIMITS, DT)
-    cmds = np.array([guidance(left) for _ in range(100)])
+    cmds = np.array([guidance(left, 0.0) for _ in range(100)])
     alpha = DT / (cfg.face_tau_s + DT)
     start = next(k for k in range(100) if 7.0 * (1 - (1 - alpha) ** (k + 1)) > cfg.face_n)
     assert start * DT == pytest.approx(math.log(7 / 2), abs=0.05)
@@ -87,12 +109,12 @@ def test_a_weak_pull_off_the_heading_turns_the_robot_to_face_it():
     for deg, turning in ((15.0, True), (4.0, False), (10.0, False)):
         a = math.radians(deg)
         for _ in range(200):
-            cmd = guidance(7.0 * np.array([math.cos(a), math.sin(a)]))
+            cmd = guidance(7.0 * np.array([math.cos(a), math.sin(a)]), 0.0)
         assert (cmd[2] > 0) == turning and not cmd[:2].any(), deg
     guidance.reset()
-    assert not any(guidance(np.array([4.0, 3.0])).any() for _ in range(300))  # 5 N: not above
+    assert not any(guidance(np.array([4.0, 3.0]), 0.0).any() for _ in range(300))  # 5 N: not above
     paper = Guidance(PAPER, LIMITS, DT)
-    assert not any(paper(left).any() for _ in range(300))
+    assert not any(paper(left, 0.0).any() for _ in range(300))
 
 
 def test_the_yaw_deadband_shrinks_the_angle_before_k3():
@@ -105,7 +127,7 @@ def test_the_yaw_deadband_shrinks_the_angle_before_k3():
         (-7.0, -5.0 * math.radians(5.0)),
     ):
         a = math.radians(deg)
-        cmd = guidance(20.0 * np.array([math.cos(a), math.sin(a)]))
+        cmd = guidance(20.0 * np.array([math.cos(a), math.sin(a)]), 0.0)
         assert cmd[2] == pytest.approx(yaw_rate), deg
         assert cmd[0] == pytest.approx(0.05 * 20.0 * math.cos(a))  # translation as eq. (9)
 
@@ -113,7 +135,7 @@ def test_the_yaw_deadband_shrinks_the_angle_before_k3():
 def test_rate_limits_bound_the_change_per_tick():
     cfg = GuidanceConfig(filter_tau_s=0.0, hysteresis_n=0.0, rate_limits=(2.0, 2.0, 4.0))
     guidance = Guidance(cfg, LIMITS, DT)
-    cmds = np.array([guidance(np.array([60.0, 0.0])) for _ in range(40)])
+    cmds = np.array([guidance(np.array([60.0, 0.0]), 0.0) for _ in range(40)])
     steps = np.abs(np.diff(np.vstack([np.zeros(3), cmds]), axis=0))
     assert steps[:, 0].max() == pytest.approx(2.0 * DT)
     assert cmds[-1, 0] == pytest.approx(1.5)  # reaches the clipped 0.05·60 = 3 → 1.5 m/s

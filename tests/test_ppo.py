@@ -22,6 +22,22 @@ def test_adaptive_kl_schedule():
     assert ppo.adapt_learning_rate(9e-3, 1e-4, CFG) == 1e-2
 
 
+@pytest.mark.parametrize("native", [False, True])
+def test_bf16_autocast_only_where_the_device_does_bf16_natively(monkeypatch, native):
+    """An AVX2-only CPU emulates bf16 matrix products (23–33× slower): there bf16=True runs fp32."""
+    monkeypatch.setattr(ppo, "native_bf16", lambda device="cpu": native)
+    layer, x = torch.nn.Linear(4, 3), torch.randn(2, 4)
+    with torch.no_grad(), ppo.precision(True):
+        y = layer(x)
+    assert y.dtype == (torch.bfloat16 if native else torch.float32)
+    with torch.no_grad(), ppo.precision(False):
+        assert layer(x).dtype == torch.float32
+
+
+def test_every_gpu_counts_as_native_bf16():
+    assert ppo.native_bf16("cuda")
+
+
 def test_gaussian_kl_hand_computed():
     mu_old, mu_new = torch.zeros(1, 2), torch.tensor([[1.0, 0.0]])
     s_old, s_new = torch.ones(2), torch.tensor([1.0, 2.0])

@@ -35,4 +35,6 @@ class PPOConfig:
     #: The critic moves no action, so the KL schedule has nothing to guard in it; tied to the
     #: schedule it learned at ≈ 1e−4 and below (docs/design.md, PPO)
     critic_lr: float | None = 1e-3
-    bf16: bool = True  # autocast rollout and update forwards (CPUs with AMX/AVX512-bf16)
+    #: autocast rollout and update forwards to bf16 where the device does bf16 natively (a GPU,
+    #: a CPU with AMX or AVX512-BF16); elsewhere they run in fp32 (`ppo.native_bf16`)
+    bf16: bool = True

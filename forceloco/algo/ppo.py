@@ -16,12 +16,24 @@ from forceloco.algo.storage import RolloutStorage
 from forceloco.nets.actor_critic import ActorCritic
 
 
+def native_bf16(device: torch.device | str = "cpu") -> bool:
+    """Whether `device` runs bf16 matrix products natively: any GPU, a CPU with AVX512-BF16 or
+    AMX. Without it (e.g. an AVX2-only CPU) oneDNN emulates them: a `cpu`-preset update took
+    80–117 s instead of ≈ 3.5 s in fp32 (docs/design.md, PPO)."""
+    if torch.device(device).type != "cpu":
+        return True
+    return bool(torch.ops.mkldnn._is_mkldnn_bf16_supported())
+
+
 def precision(bf16: bool, device: torch.device | str = "cpu"):
-    """The autocast context for network forwards on `device`: rollouts and updates must share
-    it, so that the update's first log-probs equal the rollout's (bf16 rounding would otherwise
-    show up as KL and as ratio noise)."""
+    """The autocast context for network forwards on `device`: bf16 when asked and the device
+    does it natively (`native_bf16`), else fp32. Rollouts and updates must share it, so that
+    the update's first log-probs equal the rollout's (bf16 rounding would otherwise show up as
+    KL and as ratio noise)."""
     kind = torch.device(device).type
-    return torch.autocast(kind, dtype=torch.bfloat16) if bf16 else contextlib.nullcontext()
+    if bf16 and native_bf16(device):
+        return torch.autocast(kind, dtype=torch.bfloat16)
+    return contextlib.nullcontext()
 
 
 def adapt_learning_rate(lr: float, kl: float, cfg: PPOConfig) -> float:

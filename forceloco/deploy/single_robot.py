@@ -166,9 +166,11 @@ def simulate(
         if leash is not None:
             leash.t = t
             pull_world, _ = leash.external(sim)
+        reading = sim.reading()
+        if guidance is not None:
             # M acts on the estimate of the previous tick: commands come only from the robot itself
-            cmd = guidance(estimate[:2])
-        out = runtime.step(sim.reading(), cmd)
+            cmd = guidance(estimate[:2], reading.gyro[2])
+        out = runtime.step(reading, cmd)
         estimate = out.force
         rot = sim.rot
         row = {

@@ -136,9 +136,10 @@ def run_viewer(
                 rot = sim.rot
                 payload_world = np.array([0.0, 0.0, -PAYLOAD_KG * go1.GRAVITY * state.payload])
                 applied_base = rot.T @ (human[:, :3].sum(axis=0) + payload_world)  # what ξ̂ estimates
+                reading = sim.reading()
                 if leash:
-                    state.command = guidance(estimate[:2])
-                out = runtime.step(sim.reading(), state.command)
+                    state.command = guidance(estimate[:2], reading.gyro[2])
+                out = runtime.step(reading, state.command)
                 estimate = out.force
                 sim.data.xfrc_applied[:] = human
                 sim.data.xfrc_applied[base, :3] += payload_world

@@ -12,7 +12,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from forceloco.algo.ppo import PPO, precision
+from forceloco.algo.ppo import PPO, native_bf16, precision
 from forceloco.algo.storage import RolloutStorage
 from forceloco.config import apply_overrides, to_dict
 from forceloco.env import Go1Env, layout
@@ -225,6 +225,12 @@ class Runner:
         folder is locked meanwhile; SIGINT/SIGTERM checkpoint at the end of the current iteration
         and raise TrainingStopped."""
         cfg = self.cfg
+        if cfg.ppo.bf16 and not native_bf16(self.device):
+            print(
+                "bf16 autocast asked, but this CPU has no native bf16 (AMX/AVX512-BF16): the "
+                "networks run in fp32",
+                flush=True,
+            )
         with RunLock(self.run_dir), StopRequest() as stop:
             logger = self.open_logger()
             bar = tqdm(
