@@ -27,24 +27,44 @@ def test_paper_setting_is_eq7_clipped_tick_by_tick(ticks):
         np.testing.assert_allclose(guidance(f, yaw_rate), leash_command(f, limits=LIMITS))
 
 
-def test_turn_compensation_removes_the_filters_lag_on_the_robots_own_turn():
+def _steady_phase(omega: float, tau: float) -> float:
+    """Phase by which a first-order low-pass (per tick α = dt/(τ + dt)) lags a vector turning
+    at −ω: arg(α / (1 − (1 − α) e^{iω·dt})), ≈ atan(ωτ)."""
+    alpha = DT / (tau + DT)
+    return float(np.angle(alpha / (1 - (1 - alpha) * np.exp(1j * omega * DT))))
+
+
+def test_turning_the_filter_removes_its_lag_on_the_robots_own_turn():
     """A world-fixed 30 N pull seen from a robot turning at ω: in the base frame it rotates at −ω.
-    Turned with the gyro, the filter follows it exactly; unturned, it lags by the first-order
-    filter's phase arg(α / (1 − (1 − α) e^{iω·dt})) ≈ atan(ωτ) = 0.0997 rad at ω = 0.5, τ = 0.2."""
+    Turned with the whole gyro rate, the filter follows it exactly; unturned, it lags by the
+    filter's phase, 0.0997 rad at ω = 0.5 rad/s, τ = 0.2 s."""
     omega, tau = 0.5, 0.2
     cfg = GuidanceConfig(filter_tau_s=tau, hysteresis_n=0.0, yaw_deadband_deg=0.0, rate_limits=INF3)
-    alpha = DT / (tau + DT)
-    phase = np.angle(alpha / (1 - (1 - alpha) * np.exp(1j * omega * DT)))
-    assert phase == pytest.approx(0.0997, abs=1e-3)
-    for compensated, lag in ((True, 0.0), (False, phase)):
-        guidance = Guidance(replace(cfg, turn_compensation=compensated), (10.0, 10.0, 20.0), DT)
+    assert _steady_phase(omega, tau) == pytest.approx(0.0997, abs=1e-3)
+    for highpass, lag in ((math.inf, 0.0), (0.0, _steady_phase(omega, tau))):
+        guidance = Guidance(replace(cfg, turn_highpass_s=highpass), (10.0, 10.0, 20.0), DT)
         guidance.force = np.array([30.0, 0.0])  # settled on the pull before the turn
         for k in range(1, 160):  # turns 1.6 rad: the pull stays ahead of behind_deg
             seen = -omega * k * DT  # the pull's angle in the base frame, rad
             cmd = guidance(30.0 * np.array([math.cos(seen), math.sin(seen)]), omega)
         filtered = math.atan2(guidance.force[1], guidance.force[0])
-        assert filtered - seen == pytest.approx(lag, abs=1e-5), compensated
+        assert filtered - seen == pytest.approx(lag, abs=1e-5), highpass
         assert cmd[2] == pytest.approx(5.0 * filtered)
+
+
+def test_a_sustained_turn_is_not_turned_into_lag():
+    """A handle walking round a robot that turns with it at ω: the pull holds still in the base
+    frame. Turning the filter with the whole gyro rate makes it lag that by the filter's phase;
+    the high-pass (1.5 s) lets the sustained rate through and the lag dies away."""
+    omega, tau, pull = 0.5, 0.2, 0.3
+    cfg = GuidanceConfig(filter_tau_s=tau, hysteresis_n=0.0, yaw_deadband_deg=0.0, rate_limits=INF3)
+    f = 30.0 * np.array([math.cos(pull), math.sin(pull)])
+    for highpass, lag in ((1.5, 0.0), (math.inf, _steady_phase(omega, tau))):
+        guidance = Guidance(replace(cfg, turn_highpass_s=highpass), LIMITS, DT)
+        for _ in range(750):  # 15 s: 10 high-pass time constants
+            guidance(f, omega)
+        filtered = math.atan2(guidance.force[1], guidance.force[0])
+        assert pull - filtered == pytest.approx(lag, abs=2e-3), highpass
 
 
 def test_filter_is_first_order_with_its_time_constant():

@@ -2,8 +2,8 @@
 
 Eq. (9) alone turns the estimate's tick-to-tick jitter into full-scale yaw commands and a
 pull from behind into backing up. Around it, each part configurable (docs/design.md, Leash
-guidance): (1) a first-order low-pass filter of ξ̂_xy, its state turned with the robot's own
-measured yaw rate; (2) hysteresis at the dead-zone edge;
+guidance): (1) a first-order low-pass filter of ξ̂_xy, its state turned with the fast part
+of the robot's own measured yaw rate; (2) hysteresis at the dead-zone edge;
 (3) a pull from behind turns the robot round in place, in a direction latched when the pull
 goes behind; (4) inside the dead zone, a weaker pull well off the heading turns the robot in
 place to face it, so it faces the handle before the pull grows; (5) a small yaw deadband;
@@ -31,12 +31,13 @@ class GuidanceConfig:
     #: the walking jitter of the cpu recipe's checkpoint still flipped the yaw command up to
     #: 2.5 times per second (docs/design.md, Leash guidance)
     filter_tau_s: float = 0.2
-    #: turn the filters' states with the robot's own measured yaw rate (gyro) each tick, so
-    #: they lag only the pull's change in the world, not the robot's turning: a world-fixed
-    #: pull seen from a base turning at ω_z rotates by −ω_z·dt per tick in the base frame.
-    #: Without it the filter's lag sits inside the heading loop (ω_z = K3·angle, K3 = 5 s⁻¹)
-    #: and the robot weaves round the handle's direction
-    turn_compensation: bool = True
+    #: each tick the filters' states turn by −ω_fast·dt, ω_fast the robot's measured yaw rate
+    #: (gyro z) less its own low-pass of this time constant, s (0 = off, inf = all of it). A
+    #: pull that holds still in the world then reaches the map without the filter's lag while
+    #: the robot swings towards it (unturned, that lag made the heading loop weave at ≈ 0.4 Hz);
+    #: a sustained turn, which the pull shares with a handle walking round, is not turned, so
+    #: the filter does not lag it by ω_z·τ (docs/design.md, Leash guidance)
+    turn_highpass_s: float = 1.5
     #: half-width of the hysteresis band around the dead zone F_d, N (0 = off): guidance starts
     #: above F_d + h and stops below F_d − h
     hysteresis_n: float = 2.0
@@ -66,6 +67,7 @@ class GuidanceConfig:
 
     def __post_init__(self) -> None:
         require(self.filter_tau_s >= 0.0, f"filter_tau_s must be ≥ 0 s, got {self.filter_tau_s}")
+        require(self.turn_highpass_s >= 0.0, f"turn_highpass_s must be ≥ 0 s, got {self.turn_highpass_s}")
         require(0.0 <= self.hysteresis_n < DEAD_ZONE, f"hysteresis_n must lie in [0, {DEAD_ZONE}) N")
         require(
             0.0 < self.behind_release_deg <= self.behind_deg <= 180.0,
@@ -87,7 +89,7 @@ class GuidanceConfig:
 #: every part off: eq. (9) exactly, clipped to the trained ranges
 PAPER = GuidanceConfig(
     filter_tau_s=0.0,
-    turn_compensation=False,
+    turn_highpass_s=0.0,
     hysteresis_n=0.0,
     behind_deg=180.0,
     behind_release_deg=180.0,
@@ -111,6 +113,7 @@ class Guidance:
         self.engaged = False  # outside the dead zone (with hysteresis)
         self.turn = 0.0  # latched turn direction (±1) while the pull is behind, else 0
         self.facing = False  # turning in place towards a pull inside the dead zone
+        self.sustained_rate = 0.0  # the gyro's yaw rate through the turn's low-pass, rad/s
         self.command = np.zeros(3)
 
     def _low_pass(self, state: np.ndarray, force_xy: np.ndarray, tau: float) -> np.ndarray:
@@ -162,17 +165,19 @@ class Guidance:
         return np.array([0.0, 0.0, GAINS[2] * math.radians(angle)])
 
     def _turn(self, yaw_rate: float) -> None:
-        """Rotate the filters' states by the robot's own turn this tick (−ω_z·dt)."""
-        c, s = math.cos(yaw_rate * self.dt), math.sin(yaw_rate * self.dt)
+        """Rotate the filters' states by the fast part of the robot's own turn this tick."""
+        t = self.cfg.turn_highpass_s
+        self.sustained_rate += self.dt / (t + self.dt) * (yaw_rate - self.sustained_rate)  # inf: 0
+        angle = (yaw_rate - self.sustained_rate) * self.dt
+        c, s = math.cos(angle), math.sin(angle)
         back = np.array([[c, s], [-s, c]])  # R(−ω_z·dt)
         self.force, self.slow = back @ self.force, back @ self.slow
 
     def __call__(self, force_xy: np.ndarray, yaw_rate: float) -> np.ndarray:
         """Command for this tick from ξ̂_xy (2,), N, base frame, and the measured yaw rate
-        (gyro z, rad/s, base frame; used when turn_compensation is on)."""
+        (gyro z, rad/s, base frame)."""
         force_xy = np.asarray(force_xy, dtype=float)
-        if self.cfg.turn_compensation:
-            self._turn(float(yaw_rate))
+        self._turn(float(yaw_rate))
         self.force = self._low_pass(self.force, force_xy, self.cfg.filter_tau_s)
         self.slow = self._low_pass(self.slow, force_xy, self.cfg.face_tau_s)
         target = np.clip(self._target(self.force), -self.limits, self.limits)

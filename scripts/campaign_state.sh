@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Carry unfinished training runs across machines that do not keep logs/ (a fresh clone per
+# session): `save` copies each run's newest checkpoint (gzipped, with its config.json and
+# metrics.csv) from $LOGS into $STATE, to be committed; `restore` puts them back into $LOGS
+# where the run folder there is missing or older, so that `scripts/reproduce.sh` resumes it
+# bit for bit. Runs already shipped to checkpoints/<variant>/ need neither.
+#   bash scripts/campaign_state.sh save|restore
+set -euo pipefail
+cd "$(dirname "$0")/.."
+LOGS=${LOGS:-logs}
+STATE=${STATE:-runs/campaign}
+
+newest() {  # the highest-numbered model_<iter>.pt[.gz] in folder $1, or nothing
+  [ -d "$1" ] || return 0
+  find "$1" -maxdepth 1 -name 'model_*.pt*' | sed -E 's/.*model_([0-9]+)\.pt.*/\1 &/' |
+    sort -n | tail -1 | cut -d' ' -f2
+}
+
+iteration() { basename "$1" | sed -E 's/model_([0-9]+)\.pt.*/\1/'; }
+
+case "${1:-}" in
+  save)
+    for run in "$LOGS"/*/; do
+      run=${run%/}; name=$(basename "$run"); ckpt=$(newest "$run")
+      [ -n "$ckpt" ] && [ -f "$run/config.json" ] || continue
+      out="$STATE/$name"
+      old=$(newest "$out")
+      if [ -n "$old" ] && [ "$(iteration "$old")" -ge "$(iteration "$ckpt")" ]; then
+        echo "$name: $out already holds iteration $(iteration "$old")"; continue
+      fi
+      mkdir -p "$out"
+      rm -f "$out"/model_*.pt.gz
+      gzip -c "$ckpt" > "$out/$(basename "$ckpt").gz"
+      cp "$run/config.json" "$run/metrics.csv" "$out/"
+      echo "$name: saved iteration $(iteration "$ckpt") to $out"
+    done
+    ;;
+  restore)
+    for out in "$STATE"/*/; do
+      out=${out%/}; name=$(basename "$out"); saved=$(newest "$out")
+      [ -n "$saved" ] || continue
+      run="$LOGS/$name"; have=$(newest "$run")
+      if [ -n "$have" ] && [ "$(iteration "$have")" -ge "$(iteration "$saved")" ]; then
+        echo "$name: $run already at iteration $(iteration "$have")"; continue
+      fi
+      mkdir -p "$run"
+      gunzip -c "$saved" > "$run/$(basename "$saved" .gz)"
+      cp "$out/config.json" "$out/metrics.csv" "$run/"
+      echo "$name: restored iteration $(iteration "$saved") to $run"
+    done
+    ;;
+  *)
+    echo "usage: bash scripts/campaign_state.sh save|restore" >&2
+    exit 2
+    ;;
+esac

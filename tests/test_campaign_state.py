@@ -1,0 +1,59 @@
+"""scripts/campaign_state.sh: an unfinished run's newest checkpoint carried to a fresh clone."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def campaign_state(action: str, logs: Path, state: Path) -> str:
+    env = {**os.environ, "LOGS": str(logs), "STATE": str(state)}
+    done = subprocess.run(
+        ["bash", str(ROOT / "scripts" / "campaign_state.sh"), action],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return done.stdout
+
+
+def test_save_keeps_the_newest_checkpoint_and_restore_puts_it_back_byte_for_byte(tmp_path):
+    run = tmp_path / "logs" / "dr_cpu_s7"
+    run.mkdir(parents=True)
+    for iteration in (25, 50, 100):  # 100 after 50: numeric, not lexical order
+        (run / f"model_{iteration}.pt").write_bytes(os.urandom(1000) + bytes([iteration]))
+    (run / "config.json").write_text('{"variant": "dr"}')
+    (run / "metrics.csv").write_text("iteration\n1\n")
+    (tmp_path / "logs" / "no_checkpoints_yet").mkdir()
+    state = tmp_path / "state"
+
+    assert "saved iteration 100" in campaign_state("save", tmp_path / "logs", state)
+    assert sorted(p.name for p in (state / "dr_cpu_s7").iterdir()) == [
+        "config.json",
+        "metrics.csv",
+        "model_100.pt.gz",
+    ]
+    assert not (state / "no_checkpoints_yet").exists()
+    assert "already holds iteration 100" in campaign_state("save", tmp_path / "logs", state)
+
+    fresh = tmp_path / "fresh_clone_logs"
+    assert "restored iteration 100" in campaign_state("restore", fresh, state)
+    restored = fresh / "dr_cpu_s7"
+    assert (restored / "model_100.pt").read_bytes() == (run / "model_100.pt").read_bytes()
+    assert (restored / "config.json").read_text() == '{"variant": "dr"}'
+    assert "already at iteration 100" in campaign_state("restore", fresh, state)
+
+    (run / "model_125.pt").write_bytes(b"newer")  # the run went on: the next save replaces it
+    assert "saved iteration 125" in campaign_state("save", tmp_path / "logs", state)
+    assert [p.name for p in (state / "dr_cpu_s7").glob("model_*")] == ["model_125.pt.gz"]
+
+
+def test_without_an_action_it_says_how_to_call_it():
+    done = subprocess.run(
+        ["bash", str(ROOT / "scripts" / "campaign_state.sh")], capture_output=True, text=True
+    )
+    assert done.returncode == 2 and "usage" in done.stderr
