@@ -122,3 +122,17 @@ def test_a_checkpoint_without_env_state_resumes_from_fresh_episodes(smoke_run):
     with pytest.warns(UserWarning, match="fresh episodes"):
         resume(smoke_run, iterations=5, progress=False)
     assert checkpoint.load(smoke_run)["iteration"] == 5
+
+
+def test_resume_of_a_missing_run_names_what_was_asked_and_the_runs_there(tmp_path):
+    from forceloco.errors import MissingFileError
+    from forceloco.train.run_folder import existing_run
+
+    logs = tmp_path / "logs"
+    (logs / "dr_cpu_s7").mkdir(parents=True)
+    assert existing_run(logs, "dr_cpu_s7") == logs / "dr_cpu_s7"  # a run name
+    assert existing_run(tmp_path / "x", str(logs / "dr_cpu_s7")) == logs / "dr_cpu_s7"  # a path
+    with pytest.raises(MissingFileError) as err:
+        existing_run(logs, "logs/nothing")
+    message = str(err.value)
+    assert "'logs/nothing'" in message and "logs/logs" not in message and "dr_cpu_s7" in message

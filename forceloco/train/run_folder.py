@@ -33,7 +33,10 @@ def existing_run(log_root: Path, name_or_path: str) -> Path:
     run_dir = Path(name_or_path) if Path(name_or_path).is_dir() else log_root / name_or_path
     if not run_dir.is_dir():
         runs = ", ".join(sorted(p.name for p in Path(log_root).glob("*") if p.is_dir())) or "none"
-        raise MissingFileError(f"no run folder {run_dir} to resume; runs in {log_root}: {runs}")
+        raise MissingFileError(
+            f"no run folder {name_or_path!r} to resume: neither a folder nor a run under {log_root}; "
+            f"runs in {log_root}: {runs}"
+        )
     return run_dir
 
 
