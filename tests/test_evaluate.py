@@ -53,7 +53,8 @@ def test_evaluate_all_writes_every_file(smoke_checkpoints, tmp_path):
     assert set(ours["survival"]) == {"x", "y", "z", "mean"} and 0.0 <= ours["survival"]["mean"] <= 1.0
     assert ours["samples"] == 16 * 8 * 3 and {"E_vel", "E_ori"} <= set(dr)
     assert headline["reductions"]["vs_dr"]["E_vel"] == pytest.approx(1 - ours["E_vel"] / dr["E_vel"])
-    assert "Wilson" in report
+    assert "Wilson" in report and "Down:" in report
+    assert set(ours["survived_but_down"]) == {"x", "y", "z"}
 
     # --resume keeps finished protocols (their files are not rewritten)
     stamp = (out / "force.json").stat().st_mtime_ns
@@ -104,3 +105,24 @@ def test_friction_diagnostic_reaches_every_protocol_env():
     np.testing.assert_allclose(slippery.backend._friction[:, feet, 0], 0.3)
     with pytest.raises(ValueError, match="friction"):
         protocols.Settings(friction=-1.0)
+
+
+def test_down_is_a_low_base_for_over_a_second_restarted_by_a_termination():
+    from forceloco.eval.rollout import DOWN_HEIGHT_M, DOWN_S, count_low
+
+    steps, limit = 120, round(DOWN_S / 0.02)  # 50 steps of 20 ms
+    low, up = DOWN_HEIGHT_M - 0.05, 0.30
+    height = np.full((steps, 4), up)
+    height[10:, 1] = low  # robot 1: down from step 10 on
+    height[10 : 10 + limit, 2] = low  # robot 2: low for exactly 1 s, then up: not down
+    height[:, 3] = low  # robot 3: low throughout, but reset by a fall at step 30 and 90
+    terminated = np.zeros((steps, 4), dtype=bool)
+    terminated[[30, 90], 3] = True
+    count, down, first = np.zeros(4, dtype=int), np.zeros(4, dtype=bool), np.full(4, -1)
+    for t in range(steps):
+        count = count_low(count, height[t], terminated[t])
+        newly = (count > limit) & ~down
+        first[newly], down = t, down | newly
+    assert down.tolist() == [False, True, False, True]
+    assert first[1] == 10 + limit  # the 51st low step in a row
+    assert first[3] == 30 + limit + 1  # counted again from the step after the fall at 30

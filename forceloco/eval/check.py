@@ -60,6 +60,7 @@ def walking(
         "e_vel": e_vel,
         "e_vel_standing_still": metrics.pooled_score([still]),
         "falls": int(res.fell.sum()),
+        "down": int(res.down.sum()),
         "fall_details": fall_details(cmd, res.fall_step[0], env.dt),
     }
 
@@ -138,7 +139,7 @@ def check(
         f"  walking ({robots} robots, {seconds:.0f} s, full command ranges"
         f"{'' if friction is None else f', friction {friction:g}'}): "
         f"E_vel {walk['e_vel']:.3f} (standing still: {walk['e_vel_standing_still']:.3f}; "
-        f"bar ≤ {WALK_E_VEL_MAX}), falls {walk['falls']}"
+        f"bar ≤ {WALK_E_VEL_MAX}), falls {walk['falls']}, down but not fallen {walk['down']}"
     )
     for f in walk["fall_details"]:
         print(

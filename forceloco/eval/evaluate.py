@@ -120,6 +120,7 @@ def comparison_summary(results: dict, checkpoints: dict[str, Path], settings: pr
             rates = results["survival"]["summary"][method]
             entry["survival"] = {k: rates[k] for k in ("x", "y", "z", "mean")}
             entry["survival_ci95"] = rates.get("ci95")
+            entry["survived_but_down"] = rates.get("down")  # fractions per case (rollout.DOWN_S)
         if "tracking" in results:
             tracking = results["tracking"]["summary"][method]
             entry.update(E_vel=tracking["e_vel"], E_ori=tracking["e_ori"])

@@ -144,6 +144,7 @@ def survival(controllers: dict[str, Controller], s: Settings) -> dict:
         res = rollout.run(env, ctl, _steps(s.seconds), len(SURVIVAL), progress=s.progress)
         rates = {axis: metrics.survival_rate(res.fell[c]) for c, (axis, _) in enumerate(SURVIVAL)}
         rates["mean"] = float(np.mean(list(rates.values())))
+        rates["down"] = {axis: float(res.down[c].mean()) for c, (axis, _) in enumerate(SURVIVAL)}
         rates["ci95"] = {
             axis: metrics.wilson_interval(int((~res.fell[c]).sum()), r)
             for c, (axis, _) in enumerate(SURVIVAL)

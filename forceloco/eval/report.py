@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from forceloco.eval import paper
+from forceloco.eval import paper, rollout
 
 
 def _pct(x: float | None) -> str:
@@ -62,12 +62,15 @@ def _survival(r: dict) -> list[str]:
                 return _pct(s[axis])
             return f"{_pct(s[axis])} [{_pct(ci[axis][0])}, {_pct(ci[axis][1])}]"
 
-        rows.append([m, cell("x"), cell("y"), cell("z"), _pct(s["mean"]), ref])
+        down = s.get("down")
+        down_cell = " / ".join(_pct(down[a]) for a in "xyz") if down else "–"
+        rows.append([m, cell("x"), cell("y"), cell("z"), _pct(s["mean"]), down_cell, ref])
     note = (
         f"Paper means: Ours {_pct(paper.SURVIVAL_MEAN['ours'])}, DR {_pct(paper.SURVIVAL_MEAN['dr'])}. "
-        "Brackets: 95 % Wilson intervals."
+        "Brackets: 95 % Wilson intervals. Down: survived, but kept the base below "
+        f"{rollout.DOWN_HEIGHT_M} m for over {rollout.DOWN_S:g} s (lying on its legs; counted as survived)."
     )
-    header = ["method", "80 N x", "60 N y", "80 N z", "mean", "paper x / y / z"]
+    header = ["method", "80 N x", "60 N y", "80 N z", "mean", "down x / y / z", "paper x / y / z"]
     return _table("Survival (Table IV)", header, rows, note)
 
 

@@ -20,6 +20,11 @@ from forceloco.eval.controller import Controller
 from forceloco.robot import go1
 
 GRAVITY = np.array([0.0, 0.0, -go1.GRAVITY])
+#: a robot that keeps its base below this height, m, for longer than DOWN_S, s, without a
+#: termination is "down": lying on its side on its legs, which neither fall test catches
+#: (docs/evaluation.md, Down but not fallen). Reported beside falls, never counted as one
+DOWN_HEIGHT_M = 0.17
+DOWN_S = 1.0
 
 
 @dataclass
@@ -34,6 +39,7 @@ class Rollout:
     traces: dict[str, np.ndarray] = field(default_factory=dict)
     fell: np.ndarray | None = None  # (C, R) bool: robot fell or overturned at least once
     fall_step: np.ndarray | None = None  # (C, R) int: step of the first fall, −1 if none
+    down: np.ndarray | None = None  # (C, R) bool: never fell, but was down (DOWN_HEIGHT_M, DOWN_S)
 
     @property
     def time(self) -> np.ndarray:
@@ -48,6 +54,12 @@ def contact_force_estimate(env: Go1Env) -> np.ndarray:
     rot = quat_to_rotmat(env.backend.qpos[:, 3:7])
     world = -env.foot_contact_forces().sum(axis=1) - mass * GRAVITY
     return to_base(rot, world)
+
+
+def count_low(low_steps: np.ndarray, height: np.ndarray, terminated: np.ndarray) -> np.ndarray:
+    """Consecutive steps (N,) with the base below DOWN_HEIGHT_M after this step's base heights
+    (N,), m; a termination (the robot is reset) restarts the count."""
+    return np.where((height < DOWN_HEIGHT_M) & ~terminated, low_steps + 1, 0)
 
 
 def _group_mean(x: np.ndarray, conditions: int) -> np.ndarray:
@@ -89,6 +101,9 @@ def run(
     traces["height"] = np.zeros(shape)
     traces["pitch"] = np.zeros(shape)
     fall_step = np.full(n, -1)
+    low_steps = np.zeros(n, dtype=int)  # consecutive steps with the base below DOWN_HEIGHT_M
+    down = np.zeros(n, dtype=bool)
+    down_steps = round(DOWN_S / go1.CONTROL_DT)
     cmd_slice = layout.POLICY.slice("command")
 
     def grouped(x: np.ndarray) -> np.ndarray:
@@ -119,13 +134,17 @@ def run(
         traces["ang_vel"][t] = _group_mean(ang_vel, conditions)
         traces["force"][t] = _group_mean(force, conditions)
         traces["contact_estimate"][t] = _group_mean(contact, conditions)
-        traces["height"][t] = _group_mean(env.backend.qpos[:, 2].copy(), conditions)
+        height = env.backend.qpos[:, 2].copy()
+        traces["height"][t] = _group_mean(height, conditions)
         traces["pitch"][t] = _group_mean(_pitch(gravity), conditions)
         fall_step[info["terminated"] & (fall_step < 0)] = t
+        low_steps = count_low(low_steps, height, info["terminated"])
+        down |= low_steps > down_steps
     return Rollout(
         robots=robots,
         traces=traces,
         fell=(fall_step >= 0).reshape(conditions, robots),
         fall_step=fall_step.reshape(conditions, robots),
+        down=(down & (fall_step < 0)).reshape(conditions, robots),
         **out,
     )
