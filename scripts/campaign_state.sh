@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Carry unfinished training runs across machines that do not keep logs/ (a fresh clone per
-# session): `save` copies each run's newest checkpoint (gzipped, with its config.json and
-# metrics.csv) from $LOGS into $STATE, to be committed; `restore` puts them back into $LOGS
-# where the run folder there is missing or older, so that `scripts/reproduce.sh` resumes it
-# bit for bit. Runs already shipped to checkpoints/<variant>/ need neither.
+# session): `save` copies each run's newest checkpoint (gzipped, with its config.json,
+# metrics.csv and sessions.csv) from $LOGS into $STATE, to be committed; `restore` puts them
+# back into $LOGS where the run folder there is missing or older, so that
+# `scripts/reproduce.sh` resumes it bit for bit. Runs already shipped to checkpoints/<variant>/ need neither.
 #   bash scripts/campaign_state.sh save|restore
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -32,6 +32,7 @@ case "${1:-}" in
       rm -f "$out"/model_*.pt.gz
       gzip -c "$ckpt" > "$out/$(basename "$ckpt").gz"
       cp "$run/config.json" "$run/metrics.csv" "$out/"
+      [ ! -f "$run/sessions.csv" ] || cp "$run/sessions.csv" "$out/"
       echo "$name: saved iteration $(iteration "$ckpt") to $out"
     done
     ;;
@@ -46,6 +47,7 @@ case "${1:-}" in
       mkdir -p "$run"
       gunzip -c "$saved" > "$run/$(basename "$saved" .gz)"
       cp "$out/config.json" "$out/metrics.csv" "$run/"
+      [ ! -f "$out/sessions.csv" ] || cp "$out/sessions.csv" "$run/"
       echo "$name: restored iteration $(iteration "$saved") to $run"
     done
     ;;

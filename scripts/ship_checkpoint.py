@@ -15,6 +15,7 @@ import numpy as np
 from forceloco.eval.figures import training_curves
 from forceloco.train import checkpoint
 from forceloco.train.logger import csv_up_to, read_csv
+from forceloco.train.run_folder import read_sessions
 
 
 def lineage(ckpt: dict, run: Path) -> list[tuple[dict, int, str]]:
@@ -37,6 +38,20 @@ def joined_metrics(chain: list[tuple[dict, int, str]]) -> str:
             raise ValueError("the runs of this chain logged different metrics.csv columns")
         header, rows = head, rows + body
     return "".join([header, *rows])
+
+
+def session_lines(sessions: list[dict[str, str]]) -> list[str]:
+    """The model card's lines on each (re)start of the run: where and with what code it trained."""
+    if not sessions:
+        return []
+    lines = ["- trained in these sessions (the run folder's `sessions.csv`):"]
+    for r in sessions:
+        precision = "bf16 autocast" if r["bf16_autocast"] == "True" else "fp32"
+        lines.append(
+            f"  - from iteration {r['iteration']} ({r['started_utc']}): `{r['code_version']}`, "
+            f"{r['cpu_model'] or 'CPU model unknown'}, {precision}, {r['torch_threads']} torch threads"
+        )
+    return lines
 
 
 def main() -> None:
@@ -71,6 +86,7 @@ def main() -> None:
         f"- iterations: {ckpt['iteration']} ({envs}) × {cfg['steps_per_env']} steps = {samples:,} samples",
         f"- training time: {seconds / 60:.1f} min of rollout + update (sum of logged iteration times) "
         f"on {args.machine}",
+        *session_lines(read_sessions(args.run)),
         f"- final logged episode return {stats['episode/return'][-1]:.2f}, "
         f"curriculum scale {stats['curriculum/scale'][-1]:.2f}",
         "- files: `model.pt` (slim: networks and normalizers, no optimizer state), `config.json`, "

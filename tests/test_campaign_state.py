@@ -28,6 +28,7 @@ def test_save_keeps_the_newest_checkpoint_and_restore_puts_it_back_byte_for_byte
         (run / f"model_{iteration}.pt").write_bytes(os.urandom(1000) + bytes([iteration]))
     (run / "config.json").write_text('{"variant": "dr"}')
     (run / "metrics.csv").write_text("iteration\n1\n")
+    (run / "sessions.csv").write_text("started_utc,iteration\n2026-12-18T09:10:00Z,0\n")
     (tmp_path / "logs" / "no_checkpoints_yet").mkdir()
     state = tmp_path / "state"
 
@@ -36,6 +37,7 @@ def test_save_keeps_the_newest_checkpoint_and_restore_puts_it_back_byte_for_byte
         "config.json",
         "metrics.csv",
         "model_100.pt.gz",
+        "sessions.csv",
     ]
     assert not (state / "no_checkpoints_yet").exists()
     assert "already holds iteration 100" in campaign_state("save", tmp_path / "logs", state)
@@ -45,6 +47,7 @@ def test_save_keeps_the_newest_checkpoint_and_restore_puts_it_back_byte_for_byte
     restored = fresh / "dr_cpu_s7"
     assert (restored / "model_100.pt").read_bytes() == (run / "model_100.pt").read_bytes()
     assert (restored / "config.json").read_text() == '{"variant": "dr"}'
+    assert (restored / "sessions.csv").read_text() == (run / "sessions.csv").read_text()
     assert "already at iteration 100" in campaign_state("restore", fresh, state)
 
     (run / "model_125.pt").write_bytes(b"newer")  # the run went on: the next save replaces it

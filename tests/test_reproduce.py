@@ -43,10 +43,9 @@ def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
     for variant in VARIANTS:
         shipped = checkpoint.load(tmp_path / "checkpoints" / variant / "model.pt")
         assert (shipped["variant"], shipped["iteration"]) == (variant, 3)
-        assert (
-            f"--variant {variant} --preset smoke --seed 7"
-            in (tmp_path / "checkpoints" / variant / "TRAINING.md").read_text()
-        )
+        card = (tmp_path / "checkpoints" / variant / "TRAINING.md").read_text()
+        assert f"--variant {variant} --preset smoke --seed 7" in card
+        assert "trained in these sessions" in card and "  - from iteration 0 (" in card
 
     # Interrupted after training dr but before shipping it: ship it again without training.
     metrics = tmp_path / "logs" / "dr_smoke_s7" / "metrics.csv"

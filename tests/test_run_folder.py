@@ -13,7 +13,7 @@ from forceloco import cli
 from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
 from forceloco.train.logger import csv_up_to, read_csv
-from forceloco.train.run_folder import RunFolderError, RunLock, run_folder
+from forceloco.train.run_folder import RunFolderError, RunLock, read_sessions, run_folder
 from forceloco.train.runner import resume, train
 
 
@@ -112,6 +112,12 @@ def test_a_resumed_run_repeats_the_uninterrupted_one_bit_for_bit(tmp_path):
     a, b = checkpoint.load(tmp_path / "whole"), checkpoint.load(tmp_path / "cut")
     for name, value in a["model"].items():
         assert (value == b["model"][name]).all(), name
+    # each (re)start recorded where it began, with what code and machine
+    sessions = read_sessions(tmp_path / "cut")
+    assert [r["iteration"] for r in sessions] == ["0", "3"]
+    assert {r["code_version"] for r in sessions} == {checkpoint.code_version()}
+    assert all(r["bf16_autocast"] in ("True", "False") and int(r["torch_threads"]) >= 1 for r in sessions)
+    assert len(read_sessions(tmp_path / "whole")) == 1
 
 
 def test_a_checkpoint_without_env_state_resumes_from_fresh_episodes(smoke_run):

@@ -16,11 +16,12 @@ def machine() -> dict[str, Any]:
     import numpy
 
     from forceloco.algo.ppo import native_bf16
+    from forceloco.hardware import cpu_model
 
     return {
         "cpus": os.cpu_count(),
         "processor": platform.processor() or platform.machine(),
-        "cpu_model": _cpu_model(),
+        "cpu_model": cpu_model(),
         #: False: every "bf16" figure of this machine ran in fp32 (`ppo.precision`)
         "native_bf16": native_bf16(),
         "python": platform.python_version(),
@@ -28,15 +29,6 @@ def machine() -> dict[str, Any]:
         "mujoco": mujoco.__version__,
         "date": time.strftime("%Y-%m-%d %H:%M:%S"),
     }
-
-
-def _cpu_model() -> str:
-    """The CPU's model name from /proc/cpuinfo (Linux), else ''."""
-    try:
-        lines = Path("/proc/cpuinfo").read_text().splitlines()
-    except OSError:
-        return ""
-    return next((line.split(":", 1)[1].strip() for line in lines if line.startswith("model name")), "")
 
 
 def peak_rss_mib() -> float:

@@ -1,18 +1,23 @@
 """What keeps a run folder sound: one training process at a time (a lock), a clean stop on
-SIGINT/SIGTERM at the next iteration boundary, and safe run names."""
+SIGINT/SIGTERM at the next iteration boundary, safe run names, and a record of the machines
+and code each (re)start trained on."""
 
 from __future__ import annotations
 
+import csv
 import fcntl
 import os
 import signal
 import threading
+import time
 from pathlib import Path
 from types import FrameType
 
 from forceloco.errors import MissingFileError, UsageError
 
 LOCK_FILE = ".lock"
+SESSIONS_FILE = "sessions.csv"
+SESSION_COLUMNS = ("started_utc", "iteration", "code_version", "cpu_model", "bf16_autocast", "torch_threads")
 
 
 class RunFolderError(UsageError):
@@ -108,3 +113,21 @@ class StopRequest:
     def __exit__(self, *exc) -> None:
         for sig, handler in self._previous.items():
             signal.signal(sig, handler)  # type: ignore[arg-type]
+
+
+def record_session(run_dir: Path, row: dict[str, object]) -> None:
+    """Append one (re)start of training to the run's sessions.csv (SESSION_COLUMNS; the
+    time is filled in here): a run resumed on other machines says which trained which part."""
+    path = Path(run_dir) / SESSIONS_FILE
+    new = not path.exists()
+    with path.open("a", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=SESSION_COLUMNS)
+        if new:
+            writer.writeheader()
+        writer.writerow({"started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), **row})
+
+
+def read_sessions(run_dir: Path) -> list[dict[str, str]]:
+    """The rows of a run's sessions.csv (none for runs from before it existed)."""
+    path = Path(run_dir) / SESSIONS_FILE
+    return list(csv.DictReader(path.open())) if path.exists() else []

@@ -17,11 +17,12 @@ from forceloco.algo.storage import RolloutStorage
 from forceloco.config import apply_overrides, to_dict
 from forceloco.env import Go1Env, layout
 from forceloco.errors import UsageError
+from forceloco.hardware import cpu_model
 from forceloco.nets.actor_critic import ActorCritic
 from forceloco.train import checkpoint
 from forceloco.train.config import TrainConfig, config_from_dict
 from forceloco.train.logger import RunLogger
-from forceloco.train.run_folder import RunFolderError, RunLock, StopRequest, TrainingStopped
+from forceloco.train.run_folder import RunFolderError, RunLock, StopRequest, TrainingStopped, record_session
 
 
 def to_inputs(obs: dict[str, np.ndarray], device: torch.device | str = "cpu") -> dict[str, torch.Tensor]:
@@ -225,13 +226,24 @@ class Runner:
         folder is locked meanwhile; SIGINT/SIGTERM checkpoint at the end of the current iteration
         and raise TrainingStopped."""
         cfg = self.cfg
-        if cfg.ppo.bf16 and not native_bf16(self.device):
+        bf16 = cfg.ppo.bf16 and native_bf16(self.device)
+        if cfg.ppo.bf16 and not bf16:
             print(
                 "bf16 autocast asked, but this CPU has no native bf16 (AMX/AVX512-BF16): the "
                 "networks run in fp32",
                 flush=True,
             )
         with RunLock(self.run_dir), StopRequest() as stop:
+            record_session(
+                self.run_dir,
+                {
+                    "iteration": self.iteration,
+                    "code_version": self.code_version,
+                    "cpu_model": cpu_model() if self.device.type == "cpu" else str(self.device),
+                    "bf16_autocast": bf16,
+                    "torch_threads": torch.get_num_threads(),
+                },
+            )
             logger = self.open_logger()
             bar = tqdm(
                 total=cfg.iterations,
