@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from forceloco.config import require
+from forceloco.env.spatial import rotate_xy
 from forceloco.interaction.leash import DEAD_ZONE, GAINS, leash_command
 
 
@@ -113,7 +114,7 @@ class Guidance:
         self.engaged = False  # outside the dead zone (with hysteresis)
         self.turn = 0.0  # latched turn direction (±1) while the pull is behind, else 0
         self.facing = False  # turning in place towards a pull inside the dead zone
-        self.sustained_rate = 0.0  # the gyro's yaw rate through the turn's low-pass, rad/s
+        self.sustained_rate = np.zeros(1)  # the gyro's yaw rate through the turn's low-pass, rad/s
         self.command = np.zeros(3)
 
     def _low_pass(self, state: np.ndarray, force_xy: np.ndarray, tau: float) -> np.ndarray:
@@ -166,12 +167,10 @@ class Guidance:
 
     def _turn(self, yaw_rate: float) -> None:
         """Rotate the filters' states by the fast part of the robot's own turn this tick."""
-        t = self.cfg.turn_highpass_s
-        self.sustained_rate += self.dt / (t + self.dt) * (yaw_rate - self.sustained_rate)  # inf: 0
-        angle = (yaw_rate - self.sustained_rate) * self.dt
-        c, s = math.cos(angle), math.sin(angle)
-        back = np.array([[c, s], [-s, c]])  # R(−ω_z·dt)
-        self.force, self.slow = back @ self.force, back @ self.slow
+        rate = np.array([yaw_rate])
+        self.sustained_rate = self._low_pass(self.sustained_rate, rate, self.cfg.turn_highpass_s)  # inf: 0
+        angle = (rate - self.sustained_rate) * self.dt
+        self.force, self.slow = rotate_xy(np.stack([self.force, self.slow])[None], angle)[0]  # by −ω·dt
 
     def __call__(self, force_xy: np.ndarray, yaw_rate: float) -> np.ndarray:
         """Command for this tick from ξ̂_xy (2,), N, base frame, and the measured yaw rate
