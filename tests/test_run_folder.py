@@ -14,7 +14,7 @@ from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
 from forceloco.train.logger import csv_up_to, read_csv
 from forceloco.train.run_folder import RunFolderError, RunLock, read_sessions, run_folder
-from forceloco.train.runner import resume, train
+from forceloco.train.runner import resume, saved_line, train
 
 
 @pytest.fixture
@@ -22,6 +22,20 @@ def smoke_run(tmp_path):
     run = tmp_path / "logs" / "r"
     train(preset_config("smoke", iterations=4, save_interval=2), run, progress=False)
     return run
+
+
+def test_without_a_progress_bar_each_checkpoint_prints_its_line(tmp_path, capsys):
+    run = tmp_path / "r"
+    train(preset_config("smoke", iterations=4, save_interval=2), run, progress=False)
+    lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("iteration ")]
+    assert [line.split(":")[0] for line in lines] == ["iteration 2/4", "iteration 4/4"]
+    assert lines[-1].endswith(f"saved {run / 'model_4.pt'}") and " s/it, 0 h 00 min left" in lines[-1]
+
+
+def test_the_checkpoint_line_paces_the_time_left_on_this_restart():
+    # resumed at 10 and 30 s later at 20: 3 s/it, so 3600 iterations left take 3 h
+    line = saved_line(20, 3620, (10, time.perf_counter() - 30.0), {"episode/return": 21.75}, "m.pt")
+    assert line == "iteration 20/3620: 3.00 s/it, 3 h 00 min left, return 21.75, saved m.pt"
 
 
 def test_a_locked_run_folder_refuses_a_second_process(tmp_path):

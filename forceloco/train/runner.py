@@ -253,6 +253,7 @@ class Runner:
                 dynamic_ncols=True,
             )
             last = None
+            start = (self.iteration, time.perf_counter())
             try:
                 while self.iteration < cfg.iterations:
                     stats = self.iterate(logger)
@@ -265,12 +266,26 @@ class Runner:
                     saved_now = self.iteration % cfg.save_interval == 0 or self.iteration == cfg.iterations
                     if saved_now:
                         last = self.save()
+                        if not progress:  # nohup logs get a line per checkpoint instead of a bar
+                            print(saved_line(self.iteration, cfg.iterations, start, stats, last), flush=True)
                     if stop.signum is not None:  # SIGINT/SIGTERM: checkpoint here and stop
                         raise TrainingStopped(stop.signum, last if saved_now else self.save())
             finally:
                 bar.close()
                 logger.close()
             return last if last is not None else self.save()
+
+
+def saved_line(iteration: int, total: int, start: tuple[int, float], stats: dict, path: Path) -> str:
+    """One log line for a saved checkpoint: iteration, seconds per iteration since this
+    (re)start `start` = (iteration, perf_counter time), time left at that pace, and the
+    mean episode return (NaN before the first episode ends)."""
+    per_it = (time.perf_counter() - start[1]) / max(iteration - start[0], 1)
+    left_min = per_it * (total - iteration) / 60.0
+    return (
+        f"iteration {iteration}/{total}: {per_it:.2f} s/it, {left_min // 60:.0f} h {left_min % 60:02.0f} min "
+        f"left, return {stats.get('episode/return', float('nan')):.2f}, saved {path}"
+    )
 
 
 def train(cfg: TrainConfig, run_dir: Path, progress: bool = True) -> Path:
