@@ -36,6 +36,9 @@ def test_the_checkpoint_line_paces_the_time_left_on_this_restart():
     # resumed at 10 and 30 s later at 20: 3 s/it, so 3600 iterations left take 3 h
     line = saved_line(20, 3620, (10, time.perf_counter() - 30.0), {"episode/return": 21.75}, "m.pt")
     assert line == "iteration 20/3620: 3.00 s/it, 3 h 00 min left, return 21.75, saved m.pt"
+    # 239.6 min left rounds to 4 h 00 min, never "3 h 60 min"
+    line = saved_line(20, 3620, (10, time.perf_counter() - 39.9333), {}, "m.pt")
+    assert "3.99 s/it, 4 h 00 min left, return nan" in line
 
 
 def test_a_locked_run_folder_refuses_a_second_process(tmp_path):

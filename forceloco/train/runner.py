@@ -281,9 +281,9 @@ def saved_line(iteration: int, total: int, start: tuple[int, float], stats: dict
     (re)start `start` = (iteration, perf_counter time), time left at that pace, and the
     mean episode return (NaN before the first episode ends)."""
     per_it = (time.perf_counter() - start[1]) / max(iteration - start[0], 1)
-    left_min = per_it * (total - iteration) / 60.0
+    left_min = round(per_it * (total - iteration) / 60.0)  # whole minutes, then h and min
     return (
-        f"iteration {iteration}/{total}: {per_it:.2f} s/it, {left_min // 60:.0f} h {left_min % 60:02.0f} min "
+        f"iteration {iteration}/{total}: {per_it:.2f} s/it, {left_min // 60} h {left_min % 60:02d} min "
         f"left, return {stats.get('episode/return', float('nan')):.2f}, saved {path}"
     )
 
