@@ -3,12 +3,15 @@
 # session): `save` copies each run's newest checkpoint (gzipped, with its config.json,
 # metrics.csv and sessions.csv) from $LOGS into $STATE, to be committed; `restore` puts them
 # back into $LOGS where the run folder there is missing or older, so that
-# `scripts/reproduce.sh` resumes it bit for bit. Runs already shipped to checkpoints/<variant>/ need neither.
+# `scripts/reproduce.sh` resumes it bit for bit. A run that is finished and shipped to
+# $CKPTS/<variant>/ needs neither: `save` skips it and removes its folder from $STATE.
 #   bash scripts/campaign_state.sh save|restore
 set -euo pipefail
 cd "$(dirname "$0")/.."
 LOGS=${LOGS:-logs}
 STATE=${STATE:-runs/campaign}
+CKPTS=${CKPTS:-checkpoints}
+BIN=${BIN:-.venv/bin}
 
 newest() {  # the highest-numbered model_<iter>.pt[.gz] in folder $1, or nothing
   [ -d "$1" ] || return 0
@@ -18,12 +21,21 @@ newest() {  # the highest-numbered model_<iter>.pt[.gz] in folder $1, or nothing
 
 iteration() { basename "$1" | sed -E 's/model_([0-9]+)\.pt.*/\1/'; }
 
+config() {  # field $2 of run folder $1's config.json
+  "$BIN/python" -c 'import json, sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])' "$1/config.json" "$2"
+}
+
 case "${1:-}" in
   save)
     for run in "$LOGS"/*/; do
       run=${run%/}; name=$(basename "$run"); ckpt=$(newest "$run")
       [ -n "$ckpt" ] && [ -f "$run/config.json" ] || continue
-      out="$STATE/$name"
+      out="$STATE/$name"; variant=$(config "$run" variant)
+      if [ "$(iteration "$ckpt")" -ge "$(config "$run" iterations)" ] && [ -f "$CKPTS/$variant/model.pt" ]; then
+        echo "$name: finished and shipped to $CKPTS/$variant, not saved"
+        [ ! -d "$out" ] || { rm -rf "$out"; echo "$name: removed $out"; }
+        continue
+      fi
       old=$(newest "$out")
       if [ -n "$old" ] && [ "$(iteration "$old")" -ge "$(iteration "$ckpt")" ]; then
         echo "$name: $out already holds iteration $(iteration "$old")"; continue

@@ -7,10 +7,11 @@ import subprocess
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+CONFIG = '{"variant": "dr", "iterations": 200}'
 
 
-def campaign_state(action: str, logs: Path, state: Path) -> str:
-    env = {**os.environ, "LOGS": str(logs), "STATE": str(state)}
+def campaign_state(action: str, logs: Path, state: Path, ckpts: Path | None = None) -> str:
+    env = {**os.environ, "LOGS": str(logs), "STATE": str(state), "CKPTS": str(ckpts or logs / "none")}
     done = subprocess.run(
         ["bash", str(ROOT / "scripts" / "campaign_state.sh"), action],
         env=env,
@@ -26,7 +27,7 @@ def test_save_keeps_the_newest_checkpoint_and_restore_puts_it_back_byte_for_byte
     run.mkdir(parents=True)
     for iteration in (25, 50, 100):  # 100 after 50: numeric, not lexical order
         (run / f"model_{iteration}.pt").write_bytes(os.urandom(1000) + bytes([iteration]))
-    (run / "config.json").write_text('{"variant": "dr"}')
+    (run / "config.json").write_text(CONFIG)
     (run / "metrics.csv").write_text("iteration\n1\n")
     (run / "sessions.csv").write_text("started_utc,iteration\n2026-12-18T09:10:00Z,0\n")
     (tmp_path / "logs" / "no_checkpoints_yet").mkdir()
@@ -46,13 +47,32 @@ def test_save_keeps_the_newest_checkpoint_and_restore_puts_it_back_byte_for_byte
     assert "restored iteration 100" in campaign_state("restore", fresh, state)
     restored = fresh / "dr_cpu_s7"
     assert (restored / "model_100.pt").read_bytes() == (run / "model_100.pt").read_bytes()
-    assert (restored / "config.json").read_text() == '{"variant": "dr"}'
+    assert (restored / "config.json").read_text() == CONFIG
     assert (restored / "sessions.csv").read_text() == (run / "sessions.csv").read_text()
     assert "already at iteration 100" in campaign_state("restore", fresh, state)
 
     (run / "model_125.pt").write_bytes(b"newer")  # the run went on: the next save replaces it
     assert "saved iteration 125" in campaign_state("save", tmp_path / "logs", state)
     assert [p.name for p in (state / "dr_cpu_s7").glob("model_*")] == ["model_125.pt.gz"]
+
+
+def test_a_finished_and_shipped_run_is_not_saved_and_its_old_state_goes(tmp_path):
+    logs, state, ckpts = tmp_path / "logs", tmp_path / "state", tmp_path / "checkpoints"
+    run = logs / "dr_cpu_s7"
+    run.mkdir(parents=True)
+    (run / "config.json").write_text(CONFIG)
+    (run / "metrics.csv").write_text("iteration\n1\n")
+    (run / "model_175.pt").write_bytes(b"unfinished")
+    assert "saved iteration 175" in campaign_state("save", logs, state, ckpts)
+
+    (run / "model_200.pt").write_bytes(b"final")  # finished, not yet shipped: still carried
+    assert "saved iteration 200" in campaign_state("save", logs, state, ckpts)
+    (ckpts / "dr").mkdir(parents=True)
+    (ckpts / "dr" / "model.pt").write_bytes(b"slim")  # reproduce.sh shipped it
+    out = campaign_state("save", logs, state, ckpts)
+    assert f"finished and shipped to {ckpts / 'dr'}, not saved" in out
+    assert f"removed {state / 'dr_cpu_s7'}" in out
+    assert not (state / "dr_cpu_s7").exists()
 
 
 def test_without_an_action_it_says_how_to_call_it():
