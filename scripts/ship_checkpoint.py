@@ -14,7 +14,7 @@ import numpy as np
 
 from forceloco.eval.figures import training_curves
 from forceloco.train import checkpoint
-from forceloco.train.logger import csv_up_to, read_csv
+from forceloco.train.logger import csv_up_to, read_csv, time_spent
 from forceloco.train.run_folder import read_sessions
 
 
@@ -74,7 +74,7 @@ def main() -> None:
     title = "\n".join(textwrap.wrap(f"{label}: {args.command}", 120, break_on_hyphens=False))
     training_curves({label: args.dest}, args.dest / "training_curves.png", title)
     stats = read_csv(args.dest / "metrics.csv")
-    seconds = float(np.nansum(stats["perf/collect_s"]) + np.nansum(stats["perf/update_s"]))
+    seconds = np.asarray(stats["perf/collect_s"]) + np.asarray(stats["perf/update_s"])
     cfg = ckpt["config"]
     samples = checkpoint.samples(ckpt)
     envs = " then ".join(f"{c['num_envs']} envs to {last}" for c, last, _ in chain)
@@ -84,8 +84,7 @@ def main() -> None:
         f"- command: `{args.command}`",
         f"- code: `{ckpt['code_version']}` (forceloco version + git commit it was trained on)",
         f"- iterations: {ckpt['iteration']} ({envs}) × {cfg['steps_per_env']} steps = {samples:,} samples",
-        f"- training time: {seconds / 60:.1f} min of rollout + update (sum of logged iteration times) "
-        f"on {args.machine}",
+        f"- training time on {args.machine}: {time_spent(seconds)}",
         *session_lines(read_sessions(args.run)),
         f"- final logged episode return {stats['episode/return'][-1]:.2f}, "
         f"curriculum scale {stats['curriculum/scale'][-1]:.2f}",

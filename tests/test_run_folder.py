@@ -12,7 +12,7 @@ import pytest
 from forceloco import cli
 from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
-from forceloco.train.logger import csv_up_to, read_csv
+from forceloco.train.logger import csv_up_to, read_csv, time_spent
 from forceloco.train.run_folder import RunFolderError, RunLock, read_sessions, run_folder
 from forceloco.train.runner import resume, saved_line, train
 
@@ -159,3 +159,13 @@ def test_resume_of_a_missing_run_names_what_was_asked_and_the_runs_there(tmp_pat
         existing_run(logs, "logs/nothing")
     message = str(err.value)
     assert "'logs/nothing'" in message and "logs/logs" not in message and "dr_cpu_s7" in message
+
+
+def test_time_spent_separates_pauses_from_the_pace():
+    # nine 60 s iterations and one paused for 600 s: 19 min logged, 10 at the median pace
+    assert time_spent([60.0] * 9 + [600.0, float("nan")]) == (
+        "19.0 min of rollout + update (sum of logged iteration times); 10.0 min at the median "
+        "60.00 s per iteration (1 iteration over 3× the median, paused or slowed by other work, "
+        "added 9.0 min)"
+    )
+    assert time_spent([120.0, 180.0, 240.0]).endswith("; 9.0 min at the median 180.00 s per iteration")

@@ -5,6 +5,8 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
+import numpy as np
+
 
 class RunLogger:
     """Writes `logs/<run>/metrics.csv` and TensorBoard events; appends when a run resumes.
@@ -68,3 +70,23 @@ def read_csv(path: Path) -> dict[str, list[float]]:
     if not rows:
         return {}
     return {k: [float(r[k]) if r[k] not in ("", None) else float("nan") for r in rows] for k in rows[0]}
+
+
+def time_spent(seconds: np.ndarray, slow: float = 3.0) -> str:
+    """Model-card wording of a run's logged iteration times `seconds` (s, rollout + update):
+    their sum, the run at the median pace, and what the iterations over `slow` × the median
+    (the process paused, or the box busy with other work) added."""
+    seconds = np.asarray(seconds, dtype=float)
+    seconds = seconds[np.isfinite(seconds)]
+    median = float(np.median(seconds))
+    over = seconds[seconds > slow * median]
+    text = (
+        f"{seconds.sum() / 60:.1f} min of rollout + update (sum of logged iteration times); "
+        f"{median * seconds.size / 60:.1f} min at the median {median:.2f} s per iteration"
+    )
+    if over.size:
+        text += (
+            f" ({over.size} iteration{'s' * (over.size > 1)} over {slow:g}× the median, paused or "
+            f"slowed by other work, added {(over - median).sum() / 60:.1f} min)"
+        )
+    return text
