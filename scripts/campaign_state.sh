@@ -21,8 +21,9 @@ newest() {  # the highest-numbered model_<iter>.pt[.gz] in folder $1, or nothing
 
 iteration() { basename "$1" | sed -E 's/model_([0-9]+)\.pt.*/\1/'; }
 
-config() {  # field $2 of run folder $1's config.json
-  "$BIN/python" -c 'import json, sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])' "$1/config.json" "$2"
+variant_and_final() {  # "<variant> <final iteration>" from run folder $1's config.json
+  "$BIN/python" -c 'import json, sys; c = json.load(open(sys.argv[1])); print(c["variant"], c["iterations"])' \
+    "$1/config.json"
 }
 
 case "${1:-}" in
@@ -30,8 +31,8 @@ case "${1:-}" in
     for run in "$LOGS"/*/; do
       run=${run%/}; name=$(basename "$run"); ckpt=$(newest "$run")
       [ -n "$ckpt" ] && [ -f "$run/config.json" ] || continue
-      out="$STATE/$name"; variant=$(config "$run" variant)
-      if [ "$(iteration "$ckpt")" -ge "$(config "$run" iterations)" ] && [ -f "$CKPTS/$variant/model.pt" ]; then
+      out="$STATE/$name"; read -r variant final < <(variant_and_final "$run")
+      if [ "$(iteration "$ckpt")" -ge "$final" ] && [ -f "$CKPTS/$variant/model.pt" ]; then
         echo "$name: finished and shipped to $CKPTS/$variant, not saved"
         [ ! -d "$out" ] || { rm -rf "$out"; echo "$name: removed $out"; }
         continue
