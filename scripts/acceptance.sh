@@ -29,7 +29,7 @@ if [ ! -f "$OUT/sweep.json" ]; then
   "$BIN/forceloco" deploy --onnx "out/acceptance_export_$variant" --sim --sweep --seconds "$SWEEP_SECONDS" \
     --json "$OUT/sweep.json" | tee "$OUT/sweep.md"
 fi
-if [ ! -f "$OUT/survival/survival.json" ]; then
+if [ ! -f "$OUT/survival/summary.json" ]; then  # written last
   "$BIN/forceloco" evaluate --checkpoint "$variant=$DEST" --protocol survival \
     --survival-robots "$SURVIVAL_ROBOTS" --out "$OUT/survival" --no-progress
 fi

@@ -25,7 +25,7 @@ def spread(run: Path, last: int, survival_robots: int, settings: CheckSettings) 
         figures = check(path, settings, progress=False)
         controller = Controller.load(path)
         survival = protocols.Settings(survival_robots=survival_robots, progress=False)
-        rates = protocols.survival({controller.variant: controller}, survival)["summary"][controller.variant]
+        rates = protocols.survival(controller.variant, controller, survival)["summary"][controller.variant]
         rmse = figures["force"]["force_rmse_n"]
         rows.append(
             {

@@ -1,6 +1,7 @@
 """End-to-end evaluation on smoke checkpoints, and sweep batching equivalence."""
 
 import csv
+import dataclasses
 import json
 
 import numpy as np
@@ -10,6 +11,7 @@ from forceloco import cli
 from forceloco.eval import protocols
 from forceloco.eval.controller import Controller
 from forceloco.eval.evaluate import ORDER, evaluate, parse_checkpoints
+from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
 from forceloco.train.runner import train
 
@@ -56,10 +58,45 @@ def test_evaluate_all_writes_every_file(smoke_checkpoints, tmp_path):
     assert "Wilson" in report and "Down:" in report
     assert set(ours["survived_but_down"]) == {"x", "y", "z"}
 
-    # --resume keeps finished protocols (their files are not rewritten)
-    stamp = (out / "force.json").stat().st_mtime_ns
+    # --resume keeps finished parts (their files are not rewritten)
+    stamp = (out / "force" / "ours.json").stat().st_mtime_ns
     evaluate({m: p.parent for m, p in smoke_checkpoints.items()}, ["force"], settings, out, resume=True)
-    assert (out / "force.json").stat().st_mtime_ns == stamp
+    assert (out / "force" / "ours.json").stat().st_mtime_ns == stamp
+
+
+def test_resume_keeps_each_methods_part_of_the_same_checkpoint_and_settings(smoke_checkpoints, tmp_path):
+    """A part is reused only with the checkpoint file (by SHA-256) and the settings it was made
+    with; a method's numbers do not depend on the methods beside it."""
+    out, names = tmp_path / "eval", ["tracking", "survival"]
+    s = protocols.Settings(robots=1, survival_robots=2, seconds=0.4, progress=False)
+    both = evaluate(dict(smoke_checkpoints), names, s, out)
+    parts = {f"{n}/{m}": out / n / f"{m}.json" for n in names for m in ("ours", "dr")}
+
+    def stamps() -> dict[str, int]:
+        return {k: p.stat().st_mtime_ns for k, p in parts.items()}
+
+    first = stamps()
+    dr_only = evaluate({"dr": smoke_checkpoints["dr"]}, names, s, tmp_path / "dr_only")
+    assert dr_only["survival"]["summary"]["dr"] == both["survival"]["summary"]["dr"]
+    assert dr_only["tracking"]["rows"] == [r for r in both["tracking"]["rows"] if r["method"] == "dr"]
+
+    # ours alone first, dr added later: the same joined result, reductions included
+    evaluate({"ours": smoke_checkpoints["ours"]}, names, s, tmp_path / "later")
+    later = evaluate(dict(smoke_checkpoints), names, s, tmp_path / "later", resume=True)
+    assert json.loads(json.dumps(later)) == json.loads(json.dumps(both))
+    assert "reduction_vel_vs_dr" in later["tracking"]["summary"]["ours"]
+
+    # other survival robots: survival runs again, tracking (which does not read them) does not
+    evaluate(dict(smoke_checkpoints), names, dataclasses.replace(s, survival_robots=3), out, resume=True)
+    now = stamps()
+    assert [k for k in parts if now[k] != first[k]] == ["survival/ours", "survival/dr"]
+    assert json.loads(parts["survival/dr"].read_text())["settings"]["survival_robots"] == 3
+
+    # another dr checkpoint file (the same weights, slimmed: other bytes): only dr runs again
+    slim = checkpoint.slim(smoke_checkpoints["dr"], tmp_path / "dr_slim.pt")
+    evaluate({**smoke_checkpoints, "dr": slim}, names, s, out, resume=True)
+    after = stamps()
+    assert [k for k in parts if after[k] != now[k]] == ["tracking/dr", "survival/ours", "survival/dr"]
 
 
 def test_batched_sweep_matches_single_condition(smoke_checkpoints):

@@ -62,5 +62,5 @@ def test_check_and_the_protocols_run_on_the_warp_backend(tmp_path):
     assert result["walking"]["falls"] >= 0
     settings = protocols.Settings(survival_robots=1, seconds=0.1, progress=False, backend="warp")
     ctl = Controller.load(ckpt)
-    rates = protocols.survival({"ours": ctl}, settings)["summary"]["ours"]
+    rates = protocols.survival("ours", ctl, settings)["summary"]["ours"]
     assert 0.0 <= rates["mean"] <= 1.0

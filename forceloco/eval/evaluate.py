@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import hashlib
 import json
 import os
+import sys
 from pathlib import Path
 
 from tqdm import tqdm
@@ -54,6 +56,25 @@ def _run_folder(path: Path) -> Path | None:
     return folder if (folder / "metrics.csv").is_file() else None
 
 
+def _source(file: Path) -> dict[str, str]:
+    """A checkpoint file and its SHA-256: what a method's results belong to."""
+    return {"checkpoint": str(file), "sha256": hashlib.sha256(file.read_bytes()).hexdigest()}
+
+
+def _reusable(path: Path, source: dict, settings: dict) -> dict | None:
+    """The part saved at `path` if it was made from the same checkpoint file (by SHA-256) with
+    the same settings, else None (and a line saying why it runs again)."""
+    if not path.is_file():
+        return None
+    saved = json.loads(path.read_text())
+    same_checkpoint = saved.get("source", {}).get("sha256") == source["sha256"]
+    if same_checkpoint and saved.get("settings") == settings:
+        return saved["part"]
+    why = "other settings" if same_checkpoint else "another checkpoint"
+    tqdm.write(f"{path} was made with {why}: running it again", file=sys.stderr)
+    return None
+
+
 def evaluate(
     checkpoints: dict[str, Path],
     protocol_names: list[str],
@@ -61,20 +82,28 @@ def evaluate(
     out: Path,
     resume: bool = False,
 ) -> dict[str, dict]:
-    """Run each protocol (skipping finished ones with `resume`), then write every output."""
+    """Run each protocol for each method into `out/<protocol>/<method>.json` (with `resume`,
+    keeping those made from the same checkpoint file and settings), then write every output."""
     if not checkpoints:
         raise UsageError("give at least one --checkpoint METHOD=PATH")
-    controllers = {m: Controller.load(p, variant=m) for m, p in checkpoints.items()}
-    out.mkdir(parents=True, exist_ok=True)
+    files = {m: checkpoint.resolve(p) for m, p in checkpoints.items()}  # a run folder: its latest, once
+    controllers = {m: Controller.load(f, variant=m) for m, f in files.items()}
+    sources = {m: _source(f) for m, f in files.items()}
+    code = checkpoint.code_version()  # recorded with each part, not compared: parts outlive commits
     names = [n for n in ORDER if n in protocol_names]
-    results: dict[str, dict] = {}
-    for name in tqdm(names, desc="protocols", unit="protocol", disable=not settings.progress):
-        path = out / f"{name.replace('-', '_')}.json"
-        if resume and path.is_file():
-            results[name] = json.loads(path.read_text())
-            continue
-        results[name] = protocols.PROTOCOLS[name](controllers, settings)
-        _write_json(path, results[name])  # partial results survive an interrupted run
+    jobs = [(name, method) for name in names for method in controllers]
+    parts: dict[str, list[dict]] = {name: [] for name in names}
+    for name, method in tqdm(jobs, desc="protocols × methods", disable=not settings.progress):
+        protocol = protocols.PROTOCOLS[name]
+        path = out / name.replace("-", "_") / f"{method}.json"
+        used = protocol.settings(settings)
+        part = _reusable(path, sources[method], used) if resume else None
+        if part is None:
+            part = protocol.part(method, controllers[method], settings)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            _write_json(path, {"source": sources[method], "settings": used, "code": code, "part": part})
+        parts[name].append(part)
+    results = {name: protocols.PROTOCOLS[name].join(parts[name]) for name in names}
     write_outputs(results, checkpoints, settings, out)
     return results
 
