@@ -3,6 +3,7 @@
 import csv
 import dataclasses
 import json
+import shlex
 
 import numpy as np
 import pytest
@@ -117,6 +118,15 @@ def test_cli_takes_repeated_checkpoint_flags(smoke_checkpoints, tmp_path):
     args = ["evaluate", "--checkpoint", f"ours={ours}", "--checkpoint", f"dr={dr}", "--protocol", "survival"]
     cli.main([*args, "--survival-robots", "1", "--seconds", "0.2", "--out", str(out), "--no-progress"])
     assert set(json.loads((out / "metrics.json").read_text())["survival"]) == {"ours", "dr"}
+
+    # the report's command makes the same results: rerun, it keeps every part
+    report = (out / "report.md").read_text()
+    command = report.split("Made with `")[1].split("`")[0]
+    assert "--survival-robots 1 --seconds 0.2" in command and "--robots" not in command
+    stamps = {p: p.stat().st_mtime_ns for p in out.glob("survival/*.json")}
+    cli.main([*shlex.split(command)[1:], "--no-progress"])
+    assert {p: p.stat().st_mtime_ns for p in out.glob("survival/*.json")} == stamps
+    assert (out / "report.md").read_text() == report
 
 
 def test_bad_input_is_one_clear_line(smoke_checkpoints, capsys):

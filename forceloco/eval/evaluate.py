@@ -7,6 +7,7 @@ import dataclasses
 import hashlib
 import json
 import os
+import shlex
 import sys
 from pathlib import Path
 
@@ -40,11 +41,12 @@ def _write_json(path: Path, data: dict) -> None:
     os.replace(tmp, path)
 
 
-def _budget(path: Path) -> dict[str, str]:
+def _budget(path: Path, codes: set[str]) -> dict[str, str]:
     ckpt = checkpoint.load(path)
     cfg = ckpt["config"]
     return {
         "checkpoint": str(path),
+        "code": ", ".join(sorted(codes)),
         "budget": f"{cfg['preset']} preset, {ckpt['iteration']} iterations, "
         f"{checkpoint.samples(ckpt) / 1e6:.1f} M samples (last run {cfg['num_envs']} envs × "
         f"{cfg['steps_per_env']} steps; paper: 4096 × 24 × 2000 = 196.6 M)",
@@ -62,14 +64,15 @@ def _source(file: Path) -> dict[str, str]:
 
 
 def _reusable(path: Path, source: dict, settings: dict) -> dict | None:
-    """The part saved at `path` if it was made from the same checkpoint file (by SHA-256) with
-    the same settings, else None (and a line saying why it runs again)."""
+    """The record saved at `path` (source, settings, code, part) if it was made from the same
+    checkpoint file (by SHA-256) with the same settings, else None (and a line saying why it
+    runs again)."""
     if not path.is_file():
         return None
     saved = json.loads(path.read_text())
     same_checkpoint = saved.get("source", {}).get("sha256") == source["sha256"]
     if same_checkpoint and saved.get("settings") == settings:
-        return saved["part"]
+        return saved
     why = "other settings" if same_checkpoint else "another checkpoint"
     tqdm.write(f"{path} was made with {why}: running it again", file=sys.stderr)
     return None
@@ -93,22 +96,50 @@ def evaluate(
     names = [n for n in ORDER if n in protocol_names]
     jobs = [(name, method) for name in names for method in controllers]
     parts: dict[str, list[dict]] = {name: [] for name in names}
+    codes: dict[str, set[str]] = {method: set() for method in controllers}  # code versions used
     for name, method in tqdm(jobs, desc="protocols × methods", disable=not settings.progress):
         protocol = protocols.PROTOCOLS[name]
         path = out / name.replace("-", "_") / f"{method}.json"
         used = protocol.settings(settings)
-        part = _reusable(path, sources[method], used) if resume else None
-        if part is None:
+        record = _reusable(path, sources[method], used) if resume else None
+        if record is None:
             part = protocol.part(method, controllers[method], settings)
+            record = {"source": sources[method], "settings": used, "code": code, "part": part}
             path.parent.mkdir(parents=True, exist_ok=True)
-            _write_json(path, {"source": sources[method], "settings": used, "code": code, "part": part})
-        parts[name].append(part)
+            _write_json(path, record)
+        parts[name].append(record["part"])
+        codes[method].add(record["code"])
     results = {name: protocols.PROTOCOLS[name].join(parts[name]) for name in names}
-    write_outputs(results, checkpoints, settings, out)
+    budget = {m: _budget(p, codes[m]) for m, p in checkpoints.items()}
+    command = command_line(checkpoints, names, settings, out)
+    write_outputs(results, checkpoints, settings, out, budget, command)
     return results
 
 
-def write_outputs(results: dict, checkpoints: dict[str, Path], settings: protocols.Settings, out: Path):
+def command_line(
+    checkpoints: dict[str, Path], names: list[str], settings: protocols.Settings, out: Path
+) -> str:
+    """The `forceloco evaluate` command that makes these results (defaults left out)."""
+    words = ["forceloco evaluate"]
+    words += [f"--checkpoint {shlex.quote(f'{m}={p}')}" for m, p in checkpoints.items()]
+    words.append("--protocol " + ("all" if set(names) == set(ORDER) else " ".join(names)))
+    for field in dataclasses.fields(settings):
+        value = getattr(settings, field.name)
+        if field.name != "progress" and value != field.default:
+            words.append(f"--{field.name.replace('_', '-')} {value}")
+    return " ".join([*words, f"--out {shlex.quote(str(out))}", "--resume"])
+
+
+def write_outputs(
+    results: dict,
+    checkpoints: dict[str, Path],
+    settings: protocols.Settings,
+    out: Path,
+    budget: dict[str, dict],
+    command: str,
+) -> None:
+    """metrics.csv and .json, the figures, summary.json and report.md from joined results;
+    `budget`: per method its checkpoint, code versions and training budget."""
     rows = [row for name in ORDER if name in results for row in results[name]["rows"]]
     with (out / "metrics.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=["protocol", "method", "condition", "metric", "value", "std"])
@@ -134,8 +165,7 @@ def write_outputs(results: dict, checkpoints: dict[str, Path], settings: protoco
     if runs:
         figures.training_curves(runs, out / "fig7_training.png", "training curves")
     _write_json(out / "summary.json", comparison_summary(results, checkpoints, settings))
-    budget = {m: _budget(p) for m, p in checkpoints.items()}
-    text = report.render(results, budget, {**dataclasses.asdict(settings), "out": str(out)})
+    text = report.render(results, budget, {**dataclasses.asdict(settings), "out": str(out)}, command)
     (out / "report.md").write_text(text)
 
 

@@ -138,7 +138,9 @@ SECTIONS = {
 }
 
 
-def render(results: dict[str, dict], budget: dict[str, dict], settings: dict) -> str:
+def render(results: dict[str, dict], budget: dict[str, dict], settings: dict, command: str) -> str:
+    """The report: settings, the command that remakes it, each checkpoint's budget and the code
+    versions its results came from, then a section per protocol and the figures."""
     lines = [
         "# forceloco evaluation report",
         "",
@@ -148,9 +150,11 @@ def render(results: dict[str, dict], budget: dict[str, dict], settings: dict) ->
         + ("" if settings.get("friction") is None else f"; friction {settings['friction']:g} (§IV-B: 0.7)")
         + ". Simulated in MuJoCo (the paper used Isaac Gym).",
         "",
-        "| method | checkpoint | training budget |",
-        "|---|---|---|",
-        *(f"| {m} | {b['checkpoint']} | {b['budget']} |" for m, b in budget.items()),
+        f"Made with `{command}` (`--resume` keeps the parts already made).",
+        "",
+        "| method | checkpoint | code | training budget |",
+        "|---|---|---|---|",
+        *(f"| {m} | {b['checkpoint']} | {b['code']} | {b['budget']} |" for m, b in budget.items()),
         "",
     ]
     for name, section in SECTIONS.items():
