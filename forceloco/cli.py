@@ -71,7 +71,7 @@ def evaluate(
         checkpoint: one or more METHOD=PATH (file or run folder).
         protocol: which protocols (all = every one).
         out: output folder.
-        resume: skip protocols whose results are already in --out.
+        resume: keep the parts in --out made from the same checkpoints and settings; run the rest.
     """
     from forceloco.eval.evaluate import ORDER, parse_checkpoints
     from forceloco.eval.evaluate import evaluate as run

@@ -3,9 +3,10 @@
 # one cpu recipe (same seed and budget), ship each to checkpoints/<variant>/ (final checkpoint,
 # no picking), then evaluate all four together into docs/results/comparison/.
 # Rerun it after an interruption: shipped variants are skipped, a started run is resumed, a
-# finished one is shipped without training, and evaluation skips the protocols already
-# written (--resume). The variables below change where it writes and how much it evaluates
-# (tests/test_reproduce.py runs it on the smoke preset in a temporary folder).
+# finished one is shipped without training, and evaluation keeps each protocol's parts
+# already made for the same checkpoint and settings (--resume). The variables below change
+# where it writes and how much it evaluates (tests/test_reproduce.py runs it on the smoke
+# preset in a temporary folder).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${BIN:-.venv/bin}
