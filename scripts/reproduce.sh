@@ -46,27 +46,32 @@ if drift:
 PY
 }
 
-for variant in ours dr ia oracle; do
-  name="${variant}_${PRESET}_s$SEED"
-  run="$LOGS/$name"
-  command="forceloco train --variant $variant --preset $PRESET --seed $SEED --run-name $name"
-  if at_final "$CKPTS/$variant"; then
-    echo "$variant: $CKPTS/$variant is the final checkpoint ($ITERATIONS iterations), skipped"
-    continue
-  fi
-  if compgen -G "$run/model_*.pt" > /dev/null; then
-    same_recipe "$run"
-    at_final "$run" || "$BIN/forceloco" train --resume "$run" --no-progress
-  else
-    "$BIN/forceloco" train --variant "$variant" --preset "$PRESET" --seed "$SEED" --run-name "$name" \
-      --log-root "$LOGS" --no-progress
-  fi
-  "$BIN/python" scripts/ship_checkpoint.py "$run" "$CKPTS/$variant" --command "$command"
-done
+main() {  # the whole run in one function: bash parses it before it starts, so a checkout
+  # that changes this file while a campaign runs (sessions apart) cannot derail it
+  for variant in ours dr ia oracle; do
+    name="${variant}_${PRESET}_s$SEED"
+    run="$LOGS/$name"
+    command="forceloco train --variant $variant --preset $PRESET --seed $SEED --run-name $name"
+    if at_final "$CKPTS/$variant"; then
+      echo "$variant: $CKPTS/$variant is the final checkpoint ($ITERATIONS iterations), skipped"
+      continue
+    fi
+    if compgen -G "$run/model_*.pt" > /dev/null; then
+      same_recipe "$run"
+      at_final "$run" || "$BIN/forceloco" train --resume "$run" --no-progress
+    else
+      "$BIN/forceloco" train --variant "$variant" --preset "$PRESET" --seed "$SEED" --run-name "$name" \
+        --log-root "$LOGS" --no-progress
+    fi
+    "$BIN/python" scripts/ship_checkpoint.py "$run" "$CKPTS/$variant" --command "$command"
+  done
 
-"$BIN/forceloco" evaluate \
-  --checkpoint ours="$CKPTS/ours" --checkpoint dr="$CKPTS/dr" \
-  --checkpoint ia="$CKPTS/ia" --checkpoint oracle="$CKPTS/oracle" \
-  --protocol all --robots "$ROBOTS" --survival-robots "$SURVIVAL_ROBOTS" \
-  --seconds "$EVAL_SECONDS" --out "$OUT" --resume --no-progress
-echo "wrote $OUT/report.md and summary.json"
+  "$BIN/forceloco" evaluate \
+    --checkpoint ours="$CKPTS/ours" --checkpoint dr="$CKPTS/dr" \
+    --checkpoint ia="$CKPTS/ia" --checkpoint oracle="$CKPTS/oracle" \
+    --protocol all --robots "$ROBOTS" --survival-robots "$SURVIVAL_ROBOTS" \
+    --seconds "$EVAL_SECONDS" --out "$OUT" --resume --no-progress
+  echo "wrote $OUT/report.md and summary.json"
+}
+
+main "$@"; exit

@@ -5,9 +5,12 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
+from subprocess import PIPE
 
 from forceloco.train import checkpoint
 
@@ -15,7 +18,12 @@ ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = ("ours", "dr", "ia", "oracle")
 
 
-def reproduce(tmp: Path) -> subprocess.CompletedProcess:
+def reproduce(tmp: Path, while_running=None) -> subprocess.CompletedProcess:
+    """Run a fresh copy of the script in `tmp`; `while_running(script)` is called as it runs."""
+    script = tmp / "scripts" / "reproduce.sh"
+    script.parent.mkdir(exist_ok=True)
+    for name in ("reproduce.sh", "ship_checkpoint.py"):
+        shutil.copy(ROOT / "scripts" / name, tmp / "scripts" / name)
     env = {
         **os.environ,
         "BIN": str(Path(sys.executable).parent),
@@ -28,13 +36,29 @@ def reproduce(tmp: Path) -> subprocess.CompletedProcess:
         "EVAL_SECONDS": "0.5",
         "OMP_NUM_THREADS": "1",
     }
-    return subprocess.run(
-        ["bash", str(ROOT / "scripts" / "reproduce.sh")], env=env, capture_output=True, text=True
-    )
+    with subprocess.Popen(["bash", str(script)], env=env, stdout=PIPE, stderr=PIPE, text=True) as proc:
+        if while_running is not None:
+            while_running(script)
+        out, err = proc.communicate()
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+def replace_when_ours_ships(tmp: Path):
+    """Once Ours is shipped, overwrite the running script (a checkout changing it mid-run)."""
+
+    def edit(script: Path) -> None:
+        shipped = tmp / "checkpoints" / "ours" / "model.pt"
+        deadline = time.monotonic() + 600
+        while not shipped.is_file() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        script.write_text("#!/usr/bin/env bash\nexit 3\n")
+
+    return edit
 
 
 def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
-    first = reproduce(tmp_path)
+    # the script is overwritten while it trains: the running campaign goes on to the end
+    first = reproduce(tmp_path, while_running=replace_when_ours_ships(tmp_path))
     assert first.returncode == 0, first.stderr[-3000:]
     summary = json.loads((tmp_path / "comparison" / "summary.json").read_text())
     assert set(summary["variants"]) == set(VARIANTS)
