@@ -41,11 +41,12 @@ def _write_json(path: Path, data: dict) -> None:
     os.replace(tmp, path)
 
 
-def _budget(path: Path, codes: set[str]) -> dict[str, str]:
-    ckpt = checkpoint.load(path)
+def _budget(given: Path, file: Path, codes: set[str]) -> dict[str, str]:
+    """The report's row for a checkpoint given as `given` and read from `file`."""
+    ckpt = checkpoint.load(file)
     cfg = ckpt["config"]
     return {
-        "checkpoint": str(path),
+        "checkpoint": str(given),
         "code": ", ".join(sorted(codes)),
         "budget": f"{cfg['preset']} preset, {ckpt['iteration']} iterations, "
         f"{checkpoint.samples(ckpt) / 1e6:.1f} M samples (last run {cfg['num_envs']} envs × "
@@ -93,6 +94,7 @@ def evaluate(
     controllers = {m: Controller.load(f, variant=m) for m, f in files.items()}
     sources = {m: _source(f) for m, f in files.items()}
     code = checkpoint.code_version()  # recorded with each part, not compared: parts outlive commits
+    out.mkdir(parents=True, exist_ok=True)
     names = [n for n in ORDER if n in protocol_names]
     jobs = [(name, method) for name in names for method in controllers]
     parts: dict[str, list[dict]] = {name: [] for name in names}
@@ -110,9 +112,9 @@ def evaluate(
         parts[name].append(record["part"])
         codes[method].add(record["code"])
     results = {name: protocols.PROTOCOLS[name].join(parts[name]) for name in names}
-    budget = {m: _budget(p, codes[m]) for m, p in checkpoints.items()}
+    budget = {m: _budget(checkpoints[m], files[m], codes[m]) for m in checkpoints}
     command = command_line(checkpoints, names, settings, out)
-    write_outputs(results, checkpoints, settings, out, budget, command)
+    write_outputs(results, files, settings, out, budget, command)
     return results
 
 
@@ -132,14 +134,14 @@ def command_line(
 
 def write_outputs(
     results: dict,
-    checkpoints: dict[str, Path],
+    files: dict[str, Path],
     settings: protocols.Settings,
     out: Path,
     budget: dict[str, dict],
     command: str,
 ) -> None:
     """metrics.csv and .json, the figures, summary.json and report.md from joined results;
-    `budget`: per method its checkpoint, code versions and training budget."""
+    `files`: each method's checkpoint file; `budget`: its report row."""
     rows = [row for name in ORDER if name in results for row in results[name]["rows"]]
     with (out / "metrics.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=["protocol", "method", "condition", "metric", "value", "std"])
@@ -161,10 +163,10 @@ def write_outputs(
     }
     for name, result in results.items():
         makers[name](result)
-    runs = {m: f for m, p in checkpoints.items() if (f := _run_folder(p)) is not None}
+    runs = {m: f for m, p in files.items() if (f := _run_folder(p)) is not None}
     if runs:
         figures.training_curves(runs, out / "fig7_training.png", "training curves")
-    _write_json(out / "summary.json", comparison_summary(results, checkpoints, settings))
+    _write_json(out / "summary.json", comparison_summary(results, files, settings))
     text = report.render(results, budget, {**dataclasses.asdict(settings), "out": str(out)}, command)
     (out / "report.md").write_text(text)
 
