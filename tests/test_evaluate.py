@@ -100,6 +100,27 @@ def test_resume_keeps_each_methods_part_of_the_same_checkpoint_and_settings(smok
     assert [k for k in parts if after[k] != now[k]] == ["tracking/dr", "survival/ours", "survival/dr"]
 
 
+class _Recording:
+    """Settings that note which fields are read."""
+
+    def __init__(self, settings: protocols.Settings) -> None:
+        self._settings, self.read = settings, set()
+
+    def __getattr__(self, name: str):
+        self.read.add(name)
+        return getattr(self._settings, name)
+
+
+@pytest.mark.parametrize("name", ORDER)
+def test_a_protocol_reads_exactly_the_settings_it_declares(smoke_checkpoints, name):
+    """What `--resume` compares (`Protocol.settings`) is what the protocol reads: a setting
+    read but not declared would let a resumed evaluation keep stale numbers."""
+    protocol, ctl = protocols.PROTOCOLS[name], Controller.load(smoke_checkpoints["ours"])
+    s = _Recording(protocols.Settings(robots=1, survival_robots=1, seconds=0.2, progress=False))
+    protocol.part("ours", ctl, s)
+    assert s.read - {"progress"} == set(protocol.settings(protocols.Settings()))
+
+
 def test_batched_sweep_matches_single_condition(smoke_checkpoints):
     """A condition inside the 63-condition batch gives the numbers it gives alone (same seed)."""
     ctl = Controller.load(smoke_checkpoints["ours"])
