@@ -193,21 +193,35 @@ def payload_walk_figure(result: dict, out: Path) -> Path:
 
 
 def survival_figure(result: dict, out: Path) -> Path:
-    """Table IV as bars: survival rate per method and force case."""
+    """Table IV as bars: survival rate per method and force case, with 95 % Wilson intervals
+    and the paper's rate of the same method as a black mark."""
+    from forceloco.eval import paper
+
     plt = _plt()
     summary = result["summary"]
     cases = ["x", "y", "z", "mean"]
     fig, ax = plt.subplots(figsize=(7, 3.4))
     width = 0.8 / max(1, len(summary))
+    marked = False
     for i, (m, rates) in enumerate(summary.items()):
         x = np.arange(len(cases)) + i * width
-        ax.bar(x, [100 * rates[c] for c in cases], width, label=m, color=f"C{i}")
+        heights = np.array([100 * rates[c] for c in cases])
+        ax.bar(x, heights, width, label=m, color=f"C{i}")
+        if "ci95" in rates:  # the three force cases; the mean has none
+            bounds = 100 * np.array([rates["ci95"][c] for c in "xyz"]).T  # (2, 3): low, high
+            errors = np.abs(bounds - heights[:3])
+            ax.errorbar(x[:3], heights[:3], yerr=errors, fmt="none", ecolor="0.35", capsize=2, lw=1)
+        if m in paper.SURVIVAL:
+            ref = paper.SURVIVAL[m]
+            values = [100 * ref[c] for c in "xyz"] + [100 * np.mean([ref[c] for c in "xyz"])]
+            ax.scatter(x, values, marker="_", s=300, color="k", zorder=3, label=None if marked else "paper")
+            marked = True
     ax.set_xticks(np.arange(len(cases)) + 0.4 - width / 2)
     ax.set_xticklabels(["80 N x", "60 N y", "80 N z", "mean"])
     ax.set_ylabel("survival (%)")
     ax.set_ylim(0, 105)
     ax.grid(alpha=0.3, axis="y")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="lower left")
     return _save(fig, out)
 
 
