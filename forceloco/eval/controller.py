@@ -24,10 +24,14 @@ class Controller:
 
     @classmethod
     def load(cls, path: Path, variant: str | None = None, true_estimates: bool = False) -> Controller:
-        ckpt = checkpoint.load(Path(path), variant)
+        return cls.from_checkpoint(checkpoint.load(Path(path), variant), str(path), true_estimates)
+
+    @classmethod
+    def from_checkpoint(cls, ckpt: dict, source: str = "", true_estimates: bool = False) -> Controller:
+        """A controller from a loaded (checked) checkpoint dict."""
         policy = ActorCritic(ckpt["variant"])
         policy.load_state_dict(ckpt["model"])
-        return cls(policy, source=str(path), true_estimates=true_estimates)
+        return cls(policy, source=source, true_estimates=true_estimates)
 
     @torch.no_grad()
     def __call__(self, obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray | None]:

@@ -41,9 +41,8 @@ def _write_json(path: Path, data: dict) -> None:
     os.replace(tmp, path)
 
 
-def _budget(given: Path, file: Path, codes: set[str]) -> dict[str, str]:
-    """The report's row for a checkpoint given as `given` and read from `file`."""
-    ckpt = checkpoint.load(file)
+def _budget(given: Path, ckpt: dict, codes: set[str]) -> dict[str, str]:
+    """The report's row for the checkpoint `ckpt`, given as `given`."""
     cfg = ckpt["config"]
     return {
         "checkpoint": str(given),
@@ -91,7 +90,8 @@ def evaluate(
     if not checkpoints:
         raise UsageError("give at least one --checkpoint METHOD=PATH")
     files = {m: checkpoint.resolve(p) for m, p in checkpoints.items()}  # a run folder: its latest, once
-    controllers = {m: Controller.load(f, variant=m) for m, f in files.items()}
+    ckpts = {m: checkpoint.load(f, variant=m) for m, f in files.items()}
+    controllers = {m: Controller.from_checkpoint(c, source=str(files[m])) for m, c in ckpts.items()}
     sources = {m: _source(f) for m, f in files.items()}
     code = checkpoint.code_version()  # recorded with each part, not compared: parts outlive commits
     out.mkdir(parents=True, exist_ok=True)
@@ -112,9 +112,10 @@ def evaluate(
         parts[name].append(record["part"])
         codes[method].add(record["code"])
     results = {name: protocols.PROTOCOLS[name].join(parts[name]) for name in names}
-    budget = {m: _budget(checkpoints[m], files[m], codes[m]) for m in checkpoints}
+    budget = {m: _budget(checkpoints[m], ckpts[m], codes[m]) for m in checkpoints}
+    samples = {m: checkpoint.samples(c) for m, c in ckpts.items()}
     command = command_line(checkpoints, names, settings, out)
-    write_outputs(results, files, settings, out, budget, command)
+    write_outputs(results, files, samples, settings, out, budget, command)
     return results
 
 
@@ -135,13 +136,15 @@ def command_line(
 def write_outputs(
     results: dict,
     files: dict[str, Path],
+    samples: dict[str, int],
     settings: protocols.Settings,
     out: Path,
     budget: dict[str, dict],
     command: str,
 ) -> None:
     """metrics.csv and .json, the figures, summary.json and report.md from joined results;
-    `files`: each method's checkpoint file; `budget`: its report row."""
+    `files`: each method's checkpoint file; `samples`: its training samples; `budget`: its
+    report row."""
     rows = [row for name in ORDER if name in results for row in results[name]["rows"]]
     with (out / "metrics.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=["protocol", "method", "condition", "metric", "value", "std"])
@@ -166,17 +169,17 @@ def write_outputs(
     runs = {m: f for m, p in files.items() if (f := _run_folder(p)) is not None}
     if runs:
         figures.training_curves(runs, out / "fig7_training.png", "training curves")
-    _write_json(out / "summary.json", comparison_summary(results, files, settings))
+    _write_json(out / "summary.json", comparison_summary(results, samples, settings))
     text = report.render(results, budget, {**dataclasses.asdict(settings), "out": str(out)}, command)
     (out / "report.md").write_text(text)
 
 
-def comparison_summary(results: dict, checkpoints: dict[str, Path], settings: protocols.Settings) -> dict:
+def comparison_summary(results: dict, samples: dict[str, int], settings: protocols.Settings) -> dict:
     """The headline figures per variant (survival as fractions 0–1, pooled E_vel and E_ori of
     the Q2 sweep, training samples) and Ours' relative reductions against DR and IA."""
     variants: dict[str, dict] = {}
-    for method, path in checkpoints.items():
-        entry: dict = {"samples": checkpoint.samples(checkpoint.load(path))}
+    for method, trained in samples.items():
+        entry: dict = {"samples": trained}
         if "survival" in results:
             rates = results["survival"]["summary"][method]
             entry["survival"] = {k: rates[k] for k in ("x", "y", "z", "mean")}

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from forceloco.errors import MissingFileError
+from forceloco.eval import paper
 from forceloco.train.logger import read_csv
 
 SMOOTH_SIGMA = 3.0  # recorded samples
@@ -195,8 +196,6 @@ def payload_walk_figure(result: dict, out: Path) -> Path:
 def survival_figure(result: dict, out: Path) -> Path:
     """Table IV as bars: survival rate per method and force case, with 95 % Wilson intervals
     and the paper's rate of the same method as a black mark."""
-    from forceloco.eval import paper
-
     plt = _plt()
     summary = result["summary"]
     cases = ["x", "y", "z", "mean"]

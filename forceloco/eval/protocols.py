@@ -3,8 +3,8 @@
 Every protocol runs one method at a time (a `Protocol`'s `part`: methods never share a rollout,
 so a method's numbers do not depend on which others run) and returns a JSON-able dict:
 ``rows`` (one per method × condition × metric, for metrics.csv), ``summary`` (the paper's
-numbers for this protocol, by method) and ``series`` (traces for the figures). Called with
-several controllers, a `Protocol` joins their parts.
+numbers for this protocol, by method) and ``series`` (traces for the figures);
+`Protocol.join` merges the methods' parts.
 """
 
 from __future__ import annotations
@@ -313,10 +313,6 @@ class Protocol:
     part: Callable[[str, Controller, Settings], dict]
     reads: tuple[str, ...]
     finish: Callable[[dict], None] = lambda summary: None
-
-    def __call__(self, controllers: dict[str, Controller], s: Settings) -> dict:
-        """Every method's part, joined."""
-        return self.join([self.part(method, ctl, s) for method, ctl in controllers.items()])
 
     def join(self, parts: list[dict]) -> dict:
         """One result from per-method parts (in the given order); the parts are not changed."""
