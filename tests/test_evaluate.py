@@ -12,6 +12,7 @@ from forceloco import cli
 from forceloco.eval import protocols
 from forceloco.eval.controller import Controller
 from forceloco.eval.evaluate import ORDER, evaluate, parse_checkpoints
+from forceloco.hardware import cpu_model
 from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
 from forceloco.train.runner import train
@@ -98,6 +99,24 @@ def test_resume_keeps_each_methods_part_of_the_same_checkpoint_and_settings(smok
     evaluate({**smoke_checkpoints, "dr": slim}, names, s, out, resume=True)
     after = stamps()
     assert [k for k in parts if after[k] != now[k]] == ["tracking/dr", "survival/ours", "survival/dr"]
+
+
+def test_each_part_records_the_machine_it_ran_on(smoke_checkpoints, tmp_path):
+    out = tmp_path / "eval"
+    s = protocols.Settings(robots=1, survival_robots=1, seconds=0.2, progress=False)
+    evaluate({"dr": smoke_checkpoints["dr"]}, ["survival"], s, out)
+    part = out / "survival" / "dr.json"
+    record = json.loads(part.read_text())
+    assert record["machine"] == (cpu_model() or "unknown CPU")
+    assert f"| {record['code']} | {record['machine']} |" in (out / "report.md").read_text()
+
+    # a part from before machines were recorded is still reused, and says so
+    del record["machine"]
+    part.write_text(json.dumps(record))
+    stamp = part.stat().st_mtime_ns
+    evaluate({"dr": smoke_checkpoints["dr"]}, ["survival"], s, out, resume=True)
+    assert part.stat().st_mtime_ns == stamp
+    assert f"| {record['code']} | not recorded |" in (out / "report.md").read_text()
 
 
 class _Recording:

@@ -16,6 +16,7 @@ from tqdm import tqdm
 from forceloco.errors import UsageError
 from forceloco.eval import figures, protocols, report
 from forceloco.eval.controller import Controller
+from forceloco.hardware import cpu_model
 from forceloco.nets.context import VARIANTS
 from forceloco.train import checkpoint
 
@@ -41,12 +42,14 @@ def _write_json(path: Path, data: dict) -> None:
     os.replace(tmp, path)
 
 
-def _budget(given: Path, ckpt: dict, codes: set[str]) -> dict[str, str]:
-    """The report's row for the checkpoint `ckpt`, given as `given`."""
+def _budget(given: Path, ckpt: dict, codes: set[str], machines: set[str]) -> dict[str, str]:
+    """The report's row for the checkpoint `ckpt`, given as `given`, whose parts were made with
+    `codes` (versions) on `machines` (CPU models)."""
     cfg = ckpt["config"]
     return {
         "checkpoint": str(given),
         "code": ", ".join(sorted(codes)),
+        "machine": ", ".join(sorted(machines)),
         "budget": f"{cfg['preset']} preset, {ckpt['iteration']} iterations, "
         f"{checkpoint.samples(ckpt) / 1e6:.1f} M samples (last run {cfg['num_envs']} envs × "
         f"{cfg['steps_per_env']} steps; paper: 4096 × 24 × 2000 = 196.6 M)",
@@ -93,12 +96,14 @@ def evaluate(
     ckpts = {m: checkpoint.load(f, variant=m) for m, f in files.items()}
     controllers = {m: Controller.from_checkpoint(c, source=str(files[m])) for m, c in ckpts.items()}
     sources = {m: _source(f) for m, f in files.items()}
-    code = checkpoint.code_version()  # recorded with each part, not compared: parts outlive commits
+    # recorded with each part, not compared: parts outlive commits and machines
+    code, machine = checkpoint.code_version(), cpu_model() or "unknown CPU"
     out.mkdir(parents=True, exist_ok=True)
     names = [n for n in ORDER if n in protocol_names]
     jobs = [(name, method) for name in names for method in controllers]
     parts: dict[str, list[dict]] = {name: [] for name in names}
     codes: dict[str, set[str]] = {method: set() for method in controllers}  # code versions used
+    machines: dict[str, set[str]] = {method: set() for method in controllers}  # and CPUs
     for name, method in tqdm(jobs, desc="protocols × methods", disable=not settings.progress):
         protocol = protocols.PROTOCOLS[name]
         path = out / name.replace("-", "_") / f"{method}.json"
@@ -106,13 +111,20 @@ def evaluate(
         record = _reusable(path, sources[method], used) if resume else None
         if record is None:
             part = protocol.part(method, controllers[method], settings)
-            record = {"source": sources[method], "settings": used, "code": code, "part": part}
+            record = {
+                "source": sources[method],
+                "settings": used,
+                "code": code,
+                "machine": machine,
+                "part": part,
+            }
             path.parent.mkdir(parents=True, exist_ok=True)
             _write_json(path, record)
         parts[name].append(record["part"])
         codes[method].add(record["code"])
+        machines[method].add(record.get("machine", "not recorded"))
     results = {name: protocols.PROTOCOLS[name].join(parts[name]) for name in names}
-    budget = {m: _budget(checkpoints[m], ckpts[m], codes[m]) for m in checkpoints}
+    budget = {m: _budget(checkpoints[m], ckpts[m], codes[m], machines[m]) for m in checkpoints}
     samples = {m: checkpoint.samples(c) for m, c in ckpts.items()}
     command = command_line(checkpoints, names, settings, out)
     write_outputs(results, files, samples, settings, out, budget, command)

@@ -140,7 +140,7 @@ SECTIONS = {
 
 def render(results: dict[str, dict], budget: dict[str, dict], settings: dict, command: str) -> str:
     """The report: settings, the command that remakes it, each checkpoint's budget and the code
-    versions its results came from, then a section per protocol and the figures."""
+    versions and CPUs its results came from, then a section per protocol and the figures."""
     lines = [
         "# forceloco evaluation report",
         "",
@@ -152,9 +152,12 @@ def render(results: dict[str, dict], budget: dict[str, dict], settings: dict, co
         "",
         f"Made with `{command}` (`--resume` keeps the parts already made).",
         "",
-        "| method | checkpoint | code | training budget |",
-        "|---|---|---|---|",
-        *(f"| {m} | {b['checkpoint']} | {b['code']} | {b['budget']} |" for m, b in budget.items()),
+        "| method | checkpoint | code | machine | training budget |",
+        "|---|---|---|---|---|",
+        *(
+            f"| {m} | {b['checkpoint']} | {b['code']} | {b['machine']} | {b['budget']} |"
+            for m, b in budget.items()
+        ),
         "",
     ]
     for name, section in SECTIONS.items():
