@@ -42,14 +42,14 @@ def _write_json(path: Path, data: dict) -> None:
     os.replace(tmp, path)
 
 
-def _budget(given: Path, ckpt: dict, codes: set[str], machines: set[str]) -> dict[str, str]:
-    """The report's row for the checkpoint `ckpt`, given as `given`, whose parts were made with
-    `codes` (versions) on `machines` (CPU models)."""
+def _budget(given: Path, ckpt: dict, records: list[dict]) -> dict[str, str]:
+    """The report's row for the checkpoint `ckpt`, given as `given`: its training budget, and
+    the code versions and CPUs of the part `records` its results came from."""
     cfg = ckpt["config"]
     return {
         "checkpoint": str(given),
-        "code": ", ".join(sorted(codes)),
-        "machine": ", ".join(sorted(machines)),
+        "code": ", ".join(sorted({r["code"] for r in records})),
+        "machine": ", ".join(sorted({r.get("machine", "not recorded") for r in records})),
         "budget": f"{cfg['preset']} preset, {ckpt['iteration']} iterations, "
         f"{checkpoint.samples(ckpt) / 1e6:.1f} M samples (last run {cfg['num_envs']} envs × "
         f"{cfg['steps_per_env']} steps; paper: 4096 × 24 × 2000 = 196.6 M)",
@@ -102,8 +102,7 @@ def evaluate(
     names = [n for n in ORDER if n in protocol_names]
     jobs = [(name, method) for name in names for method in controllers]
     parts: dict[str, list[dict]] = {name: [] for name in names}
-    codes: dict[str, set[str]] = {method: set() for method in controllers}  # code versions used
-    machines: dict[str, set[str]] = {method: set() for method in controllers}  # and CPUs
+    records: dict[str, list[dict]] = {method: [] for method in controllers}  # each method's parts
     for name, method in tqdm(jobs, desc="protocols × methods", disable=not settings.progress):
         protocol = protocols.PROTOCOLS[name]
         path = out / name.replace("-", "_") / f"{method}.json"
@@ -121,10 +120,9 @@ def evaluate(
             path.parent.mkdir(parents=True, exist_ok=True)
             _write_json(path, record)
         parts[name].append(record["part"])
-        codes[method].add(record["code"])
-        machines[method].add(record.get("machine", "not recorded"))
+        records[method].append(record)
     results = {name: protocols.PROTOCOLS[name].join(parts[name]) for name in names}
-    budget = {m: _budget(checkpoints[m], ckpts[m], codes[m], machines[m]) for m in checkpoints}
+    budget = {m: _budget(checkpoints[m], ckpts[m], records[m]) for m in checkpoints}
     samples = {m: checkpoint.samples(c) for m, c in ckpts.items()}
     command = command_line(checkpoints, names, settings, out)
     write_outputs(results, files, samples, settings, out, budget, command)
