@@ -59,6 +59,10 @@ def test_evaluate_all_writes_every_file(smoke_checkpoints, tmp_path):
     assert headline["reductions"]["vs_dr"]["E_vel"] == pytest.approx(1 - ours["E_vel"] / dr["E_vel"])
     assert "Wilson" in report and "Down:" in report
     assert set(ours["survived_but_down"]) == {"x", "y", "z"}
+    claimed = {c["claim"] for c in headline["claims"]}  # Ours against DR, from every protocol
+    assert "Ours ends training with a higher reward than DR (Fig. 7)" in claimed
+    assert "Ours survives more often than DR, mean over the three cases (Table IV)" in claimed
+    assert len(claimed) == 10 and "## The paper's comparisons, checked" in report
 
     # --resume keeps finished parts (their files are not rewritten)
     stamp = (out / "force" / "ours.json").stat().st_mtime_ns

@@ -14,7 +14,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from forceloco.errors import UsageError
-from forceloco.eval import figures, protocols, report
+from forceloco.eval import claims, figures, protocols, report
 from forceloco.eval.controller import Controller
 from forceloco.hardware import cpu_model
 from forceloco.nets.context import VARIANTS
@@ -179,8 +179,10 @@ def write_outputs(
     runs = {m: f for m, p in files.items() if (f := _run_folder(p)) is not None}
     if runs:
         figures.training_curves(runs, out / "fig7_training.png", "training curves")
-    _write_json(out / "summary.json", comparison_summary(results, samples, settings))
-    text = report.render(results, budget, {**dataclasses.asdict(settings), "out": str(out)}, command)
+    rewards = {m: claims.final_reward(run) for m, run in runs.items()}
+    checked = claims.check(results, settings.survival_robots, rewards)
+    _write_json(out / "summary.json", {**comparison_summary(results, samples, settings), "claims": checked})
+    text = report.render(results, budget, {**dataclasses.asdict(settings), "out": str(out)}, command, checked)
     (out / "report.md").write_text(text)
 
 

@@ -5,6 +5,8 @@ Arrays are (T, N, ·): T time steps, N robots of one condition.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from forceloco.errors import UsageError
@@ -65,3 +67,16 @@ def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float
     centre = (p + z**2 / (2 * trials)) / denom
     half = z * np.sqrt(p * (1 - p) / trials + z**2 / (4 * trials**2)) / denom
     return float(centre - half), float(centre + half)
+
+
+def two_proportion_p(k1: int, n1: int, k2: int, n2: int) -> float:
+    """Two-sided p-value of the pooled two-proportion z-test that k1/n1 and k2/n2 differ
+    (robots as independent trials); 1.0 when both rates are 0 or both 1."""
+    if min(n1, n2) <= 0:
+        raise UsageError(f"a rate needs at least one trial, got {n1} and {n2}")
+    pooled = (k1 + k2) / (n1 + n2)
+    se = math.sqrt(pooled * (1.0 - pooled) * (1.0 / n1 + 1.0 / n2))
+    if se == 0.0:
+        return 1.0
+    z = (k1 / n1 - k2 / n2) / se
+    return math.erfc(abs(z) / math.sqrt(2.0))

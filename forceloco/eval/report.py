@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from forceloco.eval import paper, rollout
+from forceloco.eval import claims, paper, rollout
 
 
 def _pct(x: float | None) -> str:
@@ -138,9 +138,27 @@ SECTIONS = {
 }
 
 
-def render(results: dict[str, dict], budget: dict[str, dict], settings: dict, command: str) -> str:
+def _claims(checked: list[dict]) -> list[str]:
+    rows = [[c["claim"], c["paper"], c["this_run"], c["verdict"]] for c in checked]
+    held = sum(c["verdict"] == claims.HOLDS for c in checked)
+    note = (
+        f"{held} of {len(checked)} claims hold here. Holds: Ours ahead (for Oracle: not significantly "
+        "behind); reversed: the other method ahead. Survival rates are compared with a "
+        f"two-proportion z-test at {claims.ALPHA:g} (each robot an independent trial; pp: percentage "
+        f"points); training rewards (mean ± standard deviation over the last {claims.FINAL_ITERATIONS} "
+        "iterations) differ when the gap exceeds the larger spread; the other figures have no noise "
+        "estimate and are compared by sign."
+    )
+    header = ["the paper's claim", "paper", "this run", "verdict"]
+    return _table("The paper's comparisons, checked", header, rows, note)
+
+
+def render(
+    results: dict[str, dict], budget: dict[str, dict], settings: dict, command: str, checked: list[dict]
+) -> str:
     """The report: settings, the command that remakes it, each checkpoint's budget and the code
-    versions and CPUs its results came from, then a section per protocol and the figures."""
+    versions and CPUs its results came from, the paper's comparative claims as `checked` here
+    (claims.check), then a section per protocol and the figures."""
     lines = [
         "# forceloco evaluation report",
         "",
@@ -159,6 +177,7 @@ def render(results: dict[str, dict], budget: dict[str, dict], settings: dict, co
             for m, b in budget.items()
         ),
         "",
+        *(_claims(checked) if checked else []),
     ]
     for name, section in SECTIONS.items():
         if name in results:

@@ -1,0 +1,178 @@
+"""The paper's comparative claims (§IV-D, Figs. 6–9, Table IV), each checked against this run.
+
+Each claim compares Ours with one other method on one measured figure and gets a verdict:
+"holds" (Ours ahead), "reversed" (the other method ahead), "no significant difference" (survival rates, by a
+two-proportion z-test at 5 %) or "within the spread" (final training rewards); against
+Oracle, Ours holds when it is not clearly behind (docs/evaluation.md). A claim whose
+methods or protocol were not evaluated is left out, so the list grows as variants are added.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from forceloco.eval import metrics, paper
+from forceloco.train.logger import read_csv
+
+ALPHA = 0.05  # significance level of the survival comparisons
+FINAL_ITERATIONS = 100  # the training reward is averaged over a run's last 100 logged iterations
+HOLDS, REVERSED = "holds", "reversed"
+NO_DIFFERENCE, WITHIN_SPREAD = "no significant difference", "within the spread"
+
+
+def final_reward(run: Path) -> dict[str, float]:
+    """Reward per step over the last FINAL_ITERATIONS rows of a run's metrics.csv (mean and
+    standard deviation across iterations) and the command curriculum's final scale."""
+    rows = read_csv(run / "metrics.csv")
+    window = np.asarray(rows["reward/step"][-FINAL_ITERATIONS:])
+    return {
+        "mean": float(window.mean()),
+        "std": float(window.std()),
+        "curriculum": rows["curriculum/scale"][-1],
+    }
+
+
+def _claim(claim: str, paper_text: str, this_run: str, verdict: str) -> dict[str, str]:
+    return {"claim": claim, "paper": paper_text, "this_run": this_run, "verdict": verdict}
+
+
+def _lower_is_better(name: str, unit: str, ours: float, other: float) -> tuple[str, str]:
+    """This run's cell and verdict for a figure where less is better (no noise estimate)."""
+    cell = f"{name} {ours:.4g} vs {other:.4g}{unit}"
+    return cell, HOLDS if ours < other else REVERSED
+
+
+def _rate_verdict(k_ours: int, k_other: int, n: int) -> tuple[str, float]:
+    p = metrics.two_proportion_p(k_ours, n, k_other, n)
+    if p >= ALPHA:
+        return NO_DIFFERENCE, p
+    return (HOLDS if k_ours > k_other else REVERSED), p
+
+
+def _tracking(summary: dict) -> list[dict]:
+    out = []
+    for base in ("dr", "ia"):
+        if base not in summary:
+            continue
+        for metric, score in (("vel", "tracking"), ("ori", "orientation")):
+            ours, other = summary["ours"][f"e_{metric}"], summary[base][f"e_{metric}"]
+            reduction = metrics.relative_reduction(ours, other)
+            out.append(
+                _claim(
+                    f"Ours has a lower pooled {score} score E_{metric} than {base.upper()} (Fig. 8)",
+                    f"{100 * paper.TRACKING_REDUCTIONS[(metric, base)]:.1f} % lower",
+                    f"{100 * reduction:.1f} % lower ({ours:.4f} vs {other:.4f})",
+                    HOLDS if reduction > 0 else REVERSED,
+                )
+            )
+    return out
+
+
+def _paper_rate(method: str, case: str) -> float:
+    """Table IV's survival of `method` in case x, y, z or their mean."""
+    rates = paper.SURVIVAL[method]
+    return float(np.mean(list(rates.values()))) if case == "mean" else rates[case]
+
+
+def _survival(summary: dict, robots: int) -> list[dict]:
+    out = []
+    ours = summary["ours"]
+    for other in ("dr", "ia", "oracle"):
+        if other not in summary:
+            continue
+        for case in ("mean",) if other == "oracle" else ("x", "y", "z", "mean"):
+            n = robots * (3 if case == "mean" else 1)  # the mean pools the three cases' robots
+            k_ours, k_other = round(ours[case] * n), round(summary[other][case] * n)
+            verdict, p = _rate_verdict(k_ours, k_other, n)
+            where = "mean over the three cases" if case == "mean" else f"the {case} case"
+            if other == "oracle":
+                claim = f"Ours' survival is close to Oracle's, {where} (Table IV)"
+                verdict = HOLDS if verdict != REVERSED else "Oracle ahead"
+            else:
+                claim = f"Ours survives more often than {other.upper()}, {where} (Table IV)"
+            ref = _paper_rate("ours", case) - _paper_rate(other, case)
+            this_run = f"{100 * (k_ours - k_other) / n:+.1f} pp ({k_ours} vs {k_other} of {n}; p = {p:.2g})"
+            out.append(_claim(claim, f"{100 * ref:+.1f} pp", this_run, verdict))
+    return out
+
+
+def _transient(summary: dict) -> list[dict]:
+    out = []
+    for base in ("dr", "ia"):
+        if base in summary:
+            cell, verdict = _lower_is_better(
+                "max planar speed",
+                " m/s",
+                summary["ours"]["max_planar_speed_mps"],
+                summary[base]["max_planar_speed_mps"],
+            )
+            claim = f"Ours drifts less than {base.upper()} when pushed while standing (Fig. 9)"
+            out.append(_claim(claim, "smaller oscillations (no figure)", cell, verdict))
+    return out
+
+
+def _payload_walk(summary: dict) -> list[dict]:
+    if "dr" not in summary:
+        return []
+    ours, dr = summary["ours"], summary["dr"]
+    ref_ours, ref_dr = paper.PAYLOAD_WALK["ours"], paper.PAYLOAD_WALK["dr"]
+    height = ours["height_at_3s_m"] > dr["height_at_3s_m"]
+    pitch = abs(ours["pitch_at_7p5s_deg"]) < abs(dr["pitch_at_7p5s_deg"])
+    return [
+        _claim(
+            "Ours carries the 8.5 kg payload higher than DR, height at 3 s (Fig. 6)",
+            f"{100 * ref_ours['height_at_3s_m']:.1f} vs {100 * ref_dr['height_at_3s_m']:.1f} cm (hardware)",
+            f"{100 * ours['height_at_3s_m']:.1f} vs {100 * dr['height_at_3s_m']:.1f} cm",
+            HOLDS if height else REVERSED,
+        ),
+        _claim(
+            "Ours carries the 8.5 kg payload flatter than DR, absolute pitch at 7.5 s (Fig. 6)",
+            f"{ref_ours['pitch_at_7p5s_deg']} vs {ref_dr['pitch_at_7p5s_deg']}° (hardware)",
+            f"{ours['pitch_at_7p5s_deg']:.1f} vs {dr['pitch_at_7p5s_deg']:.1f}°",
+            HOLDS if pitch else REVERSED,
+        ),
+    ]
+
+
+def _training(rewards: dict[str, dict[str, float]]) -> list[dict]:
+    """Final training rewards: a gap within the larger spread of the two windows is no clear
+    difference (successive iterations are correlated, so no test)."""
+    ours = rewards["ours"]
+    out = []
+    for other in ("dr", "ia", "oracle"):
+        if other not in rewards:
+            continue
+        theirs = rewards[other]
+        gap = ours["mean"] - theirs["mean"]
+        close = abs(gap) <= max(ours["std"], theirs["std"])
+        if other == "oracle":
+            claim, ref = "Ours' final training reward approaches Oracle's (Fig. 7)", "close (no figure)"
+            verdict = HOLDS if close or gap > 0 else "Oracle ahead"
+        else:
+            claim, ref = f"Ours ends training with a higher reward than {other.upper()} (Fig. 7)", "higher"
+            verdict = WITHIN_SPREAD if close else HOLDS if gap > 0 else REVERSED
+        this_run = (
+            f"reward per step {ours['mean']:.4f} ± {ours['std']:.4f} vs {theirs['mean']:.4f} ± "
+            f"{theirs['std']:.4f} (command curriculum {ours['curriculum']:g} vs {theirs['curriculum']:g})"
+        )
+        out.append(_claim(claim, ref, this_run, verdict))
+    return out
+
+
+def check(results: dict, survival_robots: int, rewards: dict[str, float]) -> list[dict]:
+    """Every claim this run can check: `results` are the joined protocol results, `rewards`
+    each method's final_reward (from its run's metrics.csv, where it has one)."""
+    out = _training(rewards) if "ours" in rewards else []
+    sections = {
+        "tracking": _tracking,
+        "survival": lambda summary: _survival(summary, survival_robots),
+        "transient": _transient,
+        "payload-walk": _payload_walk,
+    }
+    for name, section in sections.items():
+        summary = results.get(name, {}).get("summary", {})
+        if "ours" in summary:
+            out += section(summary)
+    return out

@@ -1,0 +1,114 @@
+"""The paper's comparative claims, checked on hand-made results with known verdicts."""
+
+import csv
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from forceloco.eval import claims, metrics, report
+
+
+def test_two_proportion_p_matches_a_hand_computed_test():
+    # 60/100 vs 40/100: pooled 0.5, se = sqrt(0.25 · 0.02) = 0.070711, z = 2.8284, p = erfc(2/1)
+    assert metrics.two_proportion_p(60, 100, 40, 100) == pytest.approx(0.0046777, abs=1e-6)
+    assert metrics.two_proportion_p(50, 100, 50, 100) == 1.0
+    assert metrics.two_proportion_p(0, 10, 0, 10) == 1.0 and metrics.two_proportion_p(10, 10, 10, 10) == 1.0
+
+
+@given(st.integers(1, 500), st.integers(1, 500), st.data())
+def test_two_proportion_p_is_a_symmetric_probability(n1, n2, data):
+    k1, k2 = data.draw(st.integers(0, n1)), data.draw(st.integers(0, n2))
+    p = metrics.two_proportion_p(k1, n1, k2, n2)
+    assert 0.0 <= p <= 1.0
+    assert p == pytest.approx(metrics.two_proportion_p(k2, n2, k1, n1))
+
+
+def _rates(x: int, y: int, z: int, n: int = 1000) -> dict:
+    return {"x": x / n, "y": y / n, "z": z / n, "mean": (x + y + z) / (3 * n)}
+
+
+RESULTS = {
+    "tracking": {"summary": {"ours": {"e_vel": 0.08, "e_ori": 0.05}, "dr": {"e_vel": 0.10, "e_ori": 0.04}}},
+    "survival": {
+        "summary": {
+            "ours": _rates(900, 950, 800),
+            "dr": _rates(600, 990, 795),  # x: ours ahead; y: DR ahead; z: within noise
+            "oracle": _rates(990, 1000, 900),
+        }
+    },
+    "transient": {"summary": {"ours": {"max_planar_speed_mps": 0.2}, "dr": {"max_planar_speed_mps": 0.3}}},
+    "payload-walk": {
+        "summary": {
+            "ours": {"height_at_3s_m": 0.25, "pitch_at_7p5s_deg": 4.0},
+            "dr": {"height_at_3s_m": 0.24, "pitch_at_7p5s_deg": -2.0},
+        }
+    },
+}
+
+
+def _verdicts(checked: list[dict]) -> dict[str, str]:
+    return {c["claim"]: c["verdict"] for c in checked}
+
+
+def test_each_claim_gets_the_verdict_its_figures_give():
+    rewards = {
+        "ours": {"mean": 0.025, "std": 0.001, "curriculum": 1.0},
+        "dr": {"mean": 0.020, "std": 0.001, "curriculum": 1.0},  # ours ahead by 5 spreads
+        "oracle": {"mean": 0.0255, "std": 0.001, "curriculum": 1.0},  # within the spread
+    }
+    v = _verdicts(claims.check(RESULTS, 1000, rewards))
+    assert v["Ours ends training with a higher reward than DR (Fig. 7)"] == "holds"
+    assert v["Ours' final training reward approaches Oracle's (Fig. 7)"] == "holds"
+    assert v["Ours has a lower pooled tracking score E_vel than DR (Fig. 8)"] == "holds"
+    assert v["Ours has a lower pooled orientation score E_ori than DR (Fig. 8)"] == "reversed"
+    assert v["Ours survives more often than DR, the x case (Table IV)"] == "holds"
+    assert v["Ours survives more often than DR, the y case (Table IV)"] == "reversed"
+    assert v["Ours survives more often than DR, the z case (Table IV)"] == "no significant difference"
+    assert v["Ours survives more often than DR, mean over the three cases (Table IV)"] == "holds"
+    # 2650 vs 2890 of 3000 is far outside the noise: Oracle is ahead, the claim fails
+    assert v["Ours' survival is close to Oracle's, mean over the three cases (Table IV)"] == "Oracle ahead"
+    assert v["Ours drifts less than DR when pushed while standing (Fig. 9)"] == "holds"
+    assert v["Ours carries the 8.5 kg payload higher than DR, height at 3 s (Fig. 6)"] == "holds"
+    flatter = "Ours carries the 8.5 kg payload flatter than DR, absolute pitch at 7.5 s (Fig. 6)"
+    assert v[flatter] == "reversed"
+    assert not any("IA" in claim for claim in v)  # IA was not evaluated: none of its claims
+
+
+def test_survival_cells_give_counts_gap_and_the_papers_gap():
+    rows = {c["claim"]: c for c in claims.check(RESULTS, 1000, {})}
+    x = rows["Ours survives more often than DR, the x case (Table IV)"]
+    assert x["this_run"].startswith("+30.0 pp (900 vs 600 of 1000; p = ")
+    assert x["paper"] == "+5.3 pp"  # Table IV: 100.00 % vs 94.73 %
+    mean = rows["Ours survives more often than DR, mean over the three cases (Table IV)"]
+    assert "2650 vs 2385 of 3000" in mean["this_run"] and mean["paper"] == "+26.3 pp"
+
+
+def test_training_reward_gap_within_the_spread_or_behind():
+    rewards = {"ours": {"mean": 0.025, "std": 0.001, "curriculum": 1.0}}
+    rewards["ia"] = {"mean": 0.0255, "std": 0.0004, "curriculum": 0.7}
+    rewards["oracle"] = {"mean": 0.030, "std": 0.001, "curriculum": 1.0}
+    v = _verdicts(claims.check({}, 1000, rewards))
+    assert v == {
+        "Ours ends training with a higher reward than IA (Fig. 7)": "within the spread",
+        "Ours' final training reward approaches Oracle's (Fig. 7)": "Oracle ahead",
+    }
+
+
+def test_final_reward_averages_the_last_iterations(tmp_path):
+    with (tmp_path / "metrics.csv").open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["iteration", "reward/step", "curriculum/scale"])
+        w.writerows([i, 1.0 if i < 50 else float(i % 2), 0.5 + i / 1000] for i in range(150))
+    got = claims.final_reward(tmp_path)
+    assert got == {"mean": pytest.approx(0.5), "std": pytest.approx(0.5), "curriculum": pytest.approx(0.649)}
+
+
+def test_report_lists_the_claims_and_counts_those_that_hold(tmp_path):
+    checked = claims.check(RESULTS, 1000, {})
+    settings = {"robots": 2, "survival_robots": 1000, "seconds": 30.0, "seed": 0, "out": str(tmp_path)}
+    text = report.render({}, {}, settings, "forceloco evaluate", checked)
+    assert "## The paper's comparisons, checked" in text
+    assert f"{sum(c['verdict'] == 'holds' for c in checked)} of {len(checked)} claims hold here" in text
+    assert "| Ours survives more often than DR, the y case (Table IV) | +56.0 pp |" in text
+    assert "comparisons, checked" not in report.render({}, {}, settings, "forceloco evaluate", [])
