@@ -1,10 +1,11 @@
 """The paper's comparative claims (§IV-D, Figs. 6–9, Table IV), each checked against this run.
 
 Each claim compares Ours with one other method on one measured figure and gets a verdict:
-"holds" (Ours ahead), "reversed" (the other method ahead), "no significant difference" (survival rates, by a
-two-proportion z-test at 5 %) or "within the spread" (final training rewards); against
-Oracle, Ours holds when it is not clearly behind (docs/evaluation.md). A claim whose
-methods or protocol were not evaluated is left out, so the list grows as variants are added.
+"holds" (Ours ahead), "reversed" (the other method ahead), "no significant difference"
+(survival rates, two-proportion z-test at 5 %) or "within the spread" (final training
+rewards); against Oracle, Ours holds when it is not clearly behind (docs/evaluation.md). A
+claim whose methods or protocol were not evaluated is left out, so the list grows as variants
+are added.
 """
 
 from __future__ import annotations
@@ -36,12 +37,6 @@ def final_reward(run: Path) -> dict[str, float]:
 
 def _claim(claim: str, paper_text: str, this_run: str, verdict: str) -> dict[str, str]:
     return {"claim": claim, "paper": paper_text, "this_run": this_run, "verdict": verdict}
-
-
-def _lower_is_better(name: str, unit: str, ours: float, other: float) -> tuple[str, str]:
-    """This run's cell and verdict for a figure where less is better (no noise estimate)."""
-    cell = f"{name} {ours:.4g} vs {other:.4g}{unit}"
-    return cell, HOLDS if ours < other else REVERSED
 
 
 def _rate_verdict(k_ours: int, k_other: int, n: int) -> tuple[str, float]:
@@ -100,16 +95,18 @@ def _survival(summary: dict, robots: int) -> list[dict]:
 
 def _transient(summary: dict) -> list[dict]:
     out = []
+    ours = summary["ours"]["max_planar_speed_mps"]
     for base in ("dr", "ia"):
         if base in summary:
-            cell, verdict = _lower_is_better(
-                "max planar speed",
-                " m/s",
-                summary["ours"]["max_planar_speed_mps"],
-                summary[base]["max_planar_speed_mps"],
+            other = summary[base]["max_planar_speed_mps"]
+            out.append(
+                _claim(
+                    f"Ours drifts less than {base.upper()} when pushed while standing (Fig. 9)",
+                    "smaller oscillations (no figure)",
+                    f"max planar speed {ours:.3f} vs {other:.3f} m/s",
+                    HOLDS if ours < other else REVERSED,
+                )
             )
-            claim = f"Ours drifts less than {base.upper()} when pushed while standing (Fig. 9)"
-            out.append(_claim(claim, "smaller oscillations (no figure)", cell, verdict))
     return out
 
 
