@@ -64,6 +64,17 @@ def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
     assert set(summary["variants"]) == set(VARIANTS)
     assert summary["robots"]["survival"] == 2
     assert set(summary["reductions"]) == {"vs_dr", "vs_ia"}
+    # every claim against every baseline: rewards 3, tracking 2 + 2, survival 4 + 4 + 1 (Oracle:
+    # the mean), transient 2, payload body 2 (DR only)
+    checked = summary["claims"]
+    assert len(checked) == 20 and sum("Oracle" in c["claim"] for c in checked) == 2
+    assert {c["verdict"] for c in checked} <= {
+        "holds",
+        "reversed",
+        "no significant difference",
+        "within the spread",
+        "Oracle ahead",
+    }
     for variant in VARIANTS:
         shipped = checkpoint.load(tmp_path / "checkpoints" / variant / "model.pt")
         assert (shipped["variant"], shipped["iteration"]) == (variant, 3)
