@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from forceloco.eval import claims, metrics, report
+from forceloco.eval import claims, metrics, protocols, report
 
 
 def test_two_proportion_p_matches_a_hand_computed_test():
@@ -28,8 +28,11 @@ def _rates(x: int, y: int, z: int, n: int = 1000) -> dict:
     return {"x": x / n, "y": y / n, "z": z / n, "mean": (x + y + z) / (3 * n)}
 
 
+TRACKING = {"ours": {"e_vel": 0.08, "e_ori": 0.05}, "dr": {"e_vel": 0.10, "e_ori": 0.04}}
+protocols._reductions(TRACKING)  # Ours' reductions into its entry, as the tracking sweep joins them
+
 RESULTS = {
-    "tracking": {"summary": {"ours": {"e_vel": 0.08, "e_ori": 0.05}, "dr": {"e_vel": 0.10, "e_ori": 0.04}}},
+    "tracking": {"summary": TRACKING},
     "survival": {
         "summary": {
             "ours": _rates(900, 950, 800),

@@ -19,7 +19,7 @@ from forceloco.train.logger import read_csv
 
 ALPHA = 0.05  # significance level of the survival comparisons
 FINAL_ITERATIONS = 100  # the training reward is averaged over a run's last 100 logged iterations
-HOLDS, REVERSED = "holds", "reversed"
+HOLDS, REVERSED, ORACLE_AHEAD = "holds", "reversed", "Oracle ahead"
 NO_DIFFERENCE, WITHIN_SPREAD = "no significant difference", "within the spread"
 
 
@@ -53,7 +53,7 @@ def _tracking(summary: dict) -> list[dict]:
             continue
         for metric, score in (("vel", "tracking"), ("ori", "orientation")):
             ours, other = summary["ours"][f"e_{metric}"], summary[base][f"e_{metric}"]
-            reduction = metrics.relative_reduction(ours, other)
+            reduction = summary["ours"][f"reduction_{metric}_vs_{base}"]  # the protocol's own
             out.append(
                 _claim(
                     f"Ours has a lower pooled {score} score E_{metric} than {base.upper()} (Fig. 8)",
@@ -84,7 +84,7 @@ def _survival(summary: dict, robots: int) -> list[dict]:
             where = "mean over the three cases" if case == "mean" else f"the {case} case"
             if other == "oracle":
                 claim = f"Ours' survival is close to Oracle's, {where} (Table IV)"
-                verdict = HOLDS if verdict != REVERSED else "Oracle ahead"
+                verdict = HOLDS if verdict != REVERSED else ORACLE_AHEAD
             else:
                 claim = f"Ours survives more often than {other.upper()}, {where} (Table IV)"
             ref = _paper_rate("ours", case) - _paper_rate(other, case)
@@ -146,7 +146,7 @@ def _training(rewards: dict[str, dict[str, float]]) -> list[dict]:
         close = abs(gap) <= max(ours["std"], theirs["std"])
         if other == "oracle":
             claim, ref = "Ours' final training reward approaches Oracle's (Fig. 7)", "close (no figure)"
-            verdict = HOLDS if close or gap > 0 else "Oracle ahead"
+            verdict = HOLDS if close or gap > 0 else ORACLE_AHEAD
         else:
             claim, ref = f"Ours ends training with a higher reward than {other.upper()} (Fig. 7)", "higher"
             verdict = WITHIN_SPREAD if close else HOLDS if gap > 0 else REVERSED
@@ -158,7 +158,7 @@ def _training(rewards: dict[str, dict[str, float]]) -> list[dict]:
     return out
 
 
-def check(results: dict, survival_robots: int, rewards: dict[str, float]) -> list[dict]:
+def check(results: dict, survival_robots: int, rewards: dict[str, dict[str, float]]) -> list[dict]:
     """Every claim this run can check: `results` are the joined protocol results, `rewards`
     each method's final_reward (from its run's metrics.csv, where it has one)."""
     out = _training(rewards) if "ours" in rewards else []

@@ -202,10 +202,10 @@ def comparison_summary(results: dict, samples: dict[str, int], settings: protoco
             entry.update(E_vel=tracking["e_vel"], E_ori=tracking["e_ori"])
         variants[method] = entry
     reductions = {}
-    ours = variants.get("ours", {})
+    ours = results.get("tracking", {}).get("summary", {}).get("ours", {})  # the protocol's own
     for base in ("dr", "ia"):
-        if "E_vel" in ours and "E_vel" in variants.get(base, {}):
-            reductions[f"vs_{base}"] = {k: 1.0 - ours[k] / variants[base][k] for k in ("E_vel", "E_ori")}
+        if f"reduction_vel_vs_{base}" in ours:
+            reductions[f"vs_{base}"] = {f"E_{m}": ours[f"reduction_{m}_vs_{base}"] for m in ("vel", "ori")}
     return {
         "robots": {"sweep": settings.robots, "survival": settings.survival_robots},
         "variants": variants,

@@ -142,8 +142,8 @@ def _claims(checked: list[dict]) -> list[str]:
     rows = [[c["claim"], c["paper"], c["this_run"], c["verdict"]] for c in checked]
     held = sum(c["verdict"] == claims.HOLDS for c in checked)
     note = (
-        f"{held} of {len(checked)} claims hold here. Holds: Ours ahead (for Oracle: not significantly "
-        "behind); reversed: the other method ahead. Survival rates are compared with a "
+        f"{held} of {len(checked)} claims hold here. Holds: Ours ahead (for Oracle: not clearly behind)"
+        "; reversed: the other method ahead. Survival rates are compared with a "
         f"two-proportion z-test at {claims.ALPHA:g} (each robot an independent trial; pp: percentage "
         f"points); training rewards (mean ± standard deviation over the last {claims.FINAL_ITERATIONS} "
         "iterations) differ when the gap exceeds the larger spread; the other figures have no noise "
