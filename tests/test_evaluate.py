@@ -182,7 +182,8 @@ def test_bad_input_is_one_clear_line(smoke_checkpoints, capsys):
         protocols.Settings(robots=0)
     with pytest.raises(SystemExit):
         cli.main(["evaluate", "--checkpoint", f"dr={smoke_checkpoints['ours']}", "--out", "/tmp/x"])
-    assert "'ours' checkpoint, but 'dr'" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "'ours' checkpoint, but 'dr'" in err and "evaluate it as --checkpoint ours=" in err
     with pytest.raises(SystemExit):
         cli.main(["evaluate", "--checkpoint", "ours=/nonexistent", "--out", "/tmp/x"])
     assert "not found" in capsys.readouterr().err

@@ -181,7 +181,7 @@ def test_init_from_warm_starts_a_new_run_with_other_envs(tmp_path):
     assert [int(r["iteration"]) for r in rows] == [3]
     with pytest.raises(ValueError, match="already at iteration 2"):
         train(dataclasses.replace(cfg, iterations=2), tmp_path / "short", progress=False)
-    with pytest.raises(checkpoint.CheckpointError, match="'ours' checkpoint, but 'dr'"):
+    with pytest.raises(checkpoint.CheckpointError, match="'dr' was asked for; pass --variant ours"):
         train(dataclasses.replace(cfg, variant="dr"), tmp_path / "dr", progress=False)
 
 

@@ -93,7 +93,8 @@ def evaluate(
     if not checkpoints:
         raise UsageError("give at least one --checkpoint METHOD=PATH")
     files = {m: checkpoint.resolve(p) for m, p in checkpoints.items()}  # a run folder: its latest, once
-    ckpts = {m: checkpoint.load(f, variant=m) for m, f in files.items()}
+    retry = "evaluate it as --checkpoint {found}={path}"
+    ckpts = {m: checkpoint.load(f, variant=m, retry=retry) for m, f in files.items()}
     controllers = {m: Controller.from_checkpoint(c, source=str(files[m])) for m, c in ckpts.items()}
     sources = {m: _source(f) for m, f in files.items()}
     # recorded with each part, not compared: parts outlive commits and machines

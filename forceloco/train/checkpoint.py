@@ -65,8 +65,9 @@ def write(path: Path, state: dict[str, Any]) -> None:
     os.replace(tmp, path)
 
 
-def load(path: Path, variant: str | None = None) -> dict[str, Any]:
-    """Load and check a checkpoint; `variant` (if given) must match the one it was trained as."""
+def load(path: Path, variant: str | None = None, retry: str = "pass --variant {found}") -> dict[str, Any]:
+    """Load and check a checkpoint; `variant` (if given) must match the one it was trained as,
+    else the error suggests `retry` (formatted with the checkpoint's variant `found` and `path`)."""
     import torch
 
     path = resolve(path)
@@ -88,10 +89,10 @@ def load(path: Path, variant: str | None = None) -> dict[str, Any]:
         raise CheckpointError(
             f"{path} was made for observation layout {ckpt.get('layout')}, this code uses {LAYOUT}"
         )
-    if variant is not None and ckpt["variant"] != variant:
+    if variant is not None and (found := ckpt["variant"]) != variant:
         raise CheckpointError(
-            f"{path} is a {ckpt['variant']!r} checkpoint, but {variant!r} was asked for; "
-            f"pass --variant {ckpt['variant']} or pick a {variant!r} checkpoint"
+            f"{path} is a {found!r} checkpoint, but {variant!r} was asked for; "
+            f"{retry.format(found=found, path=path)} or pick a {variant!r} checkpoint"
         )
     return ckpt
 
