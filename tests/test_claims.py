@@ -24,6 +24,21 @@ def test_two_proportion_p_is_a_symmetric_probability(n1, n2, data):
     assert p == pytest.approx(metrics.two_proportion_p(k2, n2, k1, n1))
 
 
+def test_sign_test_p_matches_a_hand_computed_test():
+    # 19 of 21: 2 · (C(21,19) + C(21,20) + C(21,21)) / 2^21 = 2 · 232 / 2097152
+    assert metrics.sign_test_p(19, 2) == pytest.approx(464 / 2**21)
+    assert metrics.sign_test_p(3, 3) == 1.0 and metrics.sign_test_p(0, 0) == 1.0
+    assert metrics.sign_test_p(5, 0) == pytest.approx(2 / 32)
+
+
+@given(st.integers(0, 60), st.integers(0, 60))
+def test_sign_test_p_is_symmetric_and_falls_as_one_side_wins_more(wins, losses):
+    p = metrics.sign_test_p(wins, losses)
+    assert 0.0 < p <= 1.0 and p == metrics.sign_test_p(losses, wins)
+    if wins >= losses:
+        assert metrics.sign_test_p(wins + 1, losses) <= p
+
+
 def _rates(x: int, y: int, z: int, n: int = 1000) -> dict:
     return {"x": x / n, "y": y / n, "z": z / n, "mean": (x + y + z) / (3 * n)}
 
@@ -31,8 +46,23 @@ def _rates(x: int, y: int, z: int, n: int = 1000) -> dict:
 TRACKING = {"ours": {"e_vel": 0.08, "e_ori": 0.05}, "dr": {"e_vel": 0.10, "e_ori": 0.04}}
 protocols._reductions(TRACKING)  # Ours' reductions into its entry, as the tracking sweep joins them
 
+
+def _tracking_rows(method: str, d_vel: list[float], d_ori: list[float]) -> list[dict]:
+    """A tracking part's rows: one temporal-mean score per force condition and metric."""
+    return [
+        {"protocol": "tracking", "method": method, "condition": f"x{f:+d}N", "metric": metric, "value": v}
+        for metric, values in (("d_vel", d_vel), ("d_ori", d_ori))
+        for f, v in zip(range(-50, 55, 5), values, strict=True)
+    ]
+
+
+# E_vel: Ours lower in 18 of 21 conditions (p = 0.0015); E_ori: DR lower in all 21
+TRACKING_ROWS = _tracking_rows("ours", [0.08] * 18 + [0.12] * 3, [0.05] * 21) + _tracking_rows(
+    "dr", [0.10] * 21, [0.04] * 21
+)
+
 RESULTS = {
-    "tracking": {"summary": TRACKING},
+    "tracking": {"rows": TRACKING_ROWS, "summary": TRACKING},
     "survival": {
         "summary": {
             "ours": _rates(900, 950, 800),
@@ -76,6 +106,20 @@ def test_each_claim_gets_the_verdict_its_figures_give():
     flatter = "Ours carries the 8.5 kg payload flatter than DR, absolute pitch at 7.5 s (Fig. 6)"
     assert v[flatter] == "reversed"
     assert not any("IA" in claim for claim in v)  # IA was not evaluated: none of its claims
+
+
+def test_a_pooled_reduction_that_few_conditions_share_is_no_significant_difference():
+    # Ours' E_vel is 20 % lower pooled, but lower in only 13 of 21 conditions (p = 0.38)
+    rows = _tracking_rows("ours", [0.06] * 13 + [0.11] * 8, [0.04] * 21)
+    tracking = {"rows": rows + _tracking_rows("dr", [0.10] * 21, [0.04] * 21), "summary": TRACKING}
+    checked = {c["claim"]: c for c in claims.check({"tracking": tracking}, 1000, {})}
+    vel = checked["Ours has a lower pooled tracking score E_vel than DR (Fig. 8)"]
+    assert vel["verdict"] == "no significant difference"
+    assert vel["this_run"] == "20.0 % lower (0.0800 vs 0.1000); lower in 13 of 21 force conditions (p = 0.38)"
+    # E_ori ties in every condition: no evidence either way, whatever the pooled figures say
+    assert checked["Ours has a lower pooled orientation score E_ori than DR (Fig. 8)"]["verdict"] == (
+        "no significant difference"
+    )
 
 
 def test_survival_cells_give_counts_gap_and_the_papers_gap():

@@ -2,10 +2,10 @@
 
 Each claim compares Ours with one other method on one measured figure and gets a verdict:
 "holds" (Ours ahead), "reversed" (the other method ahead), "no significant difference"
-(survival rates, two-proportion z-test at 5 %) or "within the spread" (final training
-rewards); against Oracle, Ours holds when it is not clearly behind (docs/evaluation.md). A
-claim whose methods or protocol were not evaluated is left out, so the list grows as variants
-are added.
+(survival rates: two-proportion z-test at 5 %; E_vel, E_ori: sign test over the force
+conditions at 5 %) or "within the spread" (final training rewards); against Oracle, Ours
+holds when it is not clearly behind (docs/evaluation.md). A claim whose methods or protocol
+were not evaluated is left out, so the list grows as variants are added.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import numpy as np
 from forceloco.eval import metrics, paper
 from forceloco.train.logger import read_csv
 
-ALPHA = 0.05  # significance level of the survival comparisons
+ALPHA = 0.05  # significance level of the survival and tracking comparisons
 FINAL_ITERATIONS = 100  # the training reward is averaged over a run's last 100 logged iterations
 HOLDS, REVERSED, ORACLE_AHEAD = "holds", "reversed", "Oracle ahead"
 NO_DIFFERENCE, WITHIN_SPREAD = "no significant difference", "within the spread"
@@ -46,20 +46,38 @@ def _rate_verdict(k_ours: int, k_other: int, n: int) -> tuple[str, float]:
     return (HOLDS if k_ours > k_other else REVERSED), p
 
 
-def _tracking(summary: dict) -> list[dict]:
-    out = []
+def _condition_scores(rows: list[dict], method: str, metric: str) -> dict[str, float]:
+    """One method's score per condition, from a joined result's rows."""
+    return {r["condition"]: r["value"] for r in rows if r["method"] == method and r["metric"] == metric}
+
+
+def _tracking(result: dict) -> list[dict]:
+    """E_vel, E_ori: the pooled reduction, tested by the sign test over the force conditions
+    (each condition's temporal-mean score of Ours against the other method's)."""
+    summary, rows, out = result["summary"], result.get("rows", []), []
     for base in ("dr", "ia"):
         if base not in summary:
             continue
         for metric, score in (("vel", "tracking"), ("ori", "orientation")):
             ours, other = summary["ours"][f"e_{metric}"], summary[base][f"e_{metric}"]
             reduction = summary["ours"][f"reduction_{metric}_vs_{base}"]  # the protocol's own
+            mine, theirs = (_condition_scores(rows, method, f"d_{metric}") for method in ("ours", base))
+            pairs = [(mine[c], theirs[c]) for c in mine if c in theirs]
+            wins, losses = sum(a < b for a, b in pairs), sum(a > b for a, b in pairs)
+            p = metrics.sign_test_p(wins, losses)
+            if p < ALPHA and reduction > 0 and wins > losses:
+                verdict = HOLDS
+            elif p < ALPHA and reduction < 0 and losses > wins:
+                verdict = REVERSED
+            else:
+                verdict = NO_DIFFERENCE
             out.append(
                 _claim(
                     f"Ours has a lower pooled {score} score E_{metric} than {base.upper()} (Fig. 8)",
                     f"{100 * paper.TRACKING_REDUCTIONS[(metric, base)]:.1f} % lower",
-                    f"{100 * reduction:.1f} % lower ({ours:.4f} vs {other:.4f})",
-                    HOLDS if reduction > 0 else REVERSED,
+                    f"{100 * reduction:.1f} % lower ({ours:.4f} vs {other:.4f}); lower in {wins} of "
+                    f"{len(pairs)} force conditions (p = {p:.2g})",
+                    verdict,
                 )
             )
     return out
@@ -164,12 +182,11 @@ def check(results: dict, survival_robots: int, rewards: dict[str, dict[str, floa
     out = _training(rewards) if "ours" in rewards else []
     sections = {
         "tracking": _tracking,
-        "survival": lambda summary: _survival(summary, survival_robots),
-        "transient": _transient,
-        "payload-walk": _payload_walk,
+        "survival": lambda result: _survival(result["summary"], survival_robots),
+        "transient": lambda result: _transient(result["summary"]),
+        "payload-walk": lambda result: _payload_walk(result["summary"]),
     }
     for name, section in sections.items():
-        summary = results.get(name, {}).get("summary", {})
-        if "ours" in summary:
-            out += section(summary)
+        if "ours" in results.get(name, {}).get("summary", {}):
+            out += section(results[name])
     return out

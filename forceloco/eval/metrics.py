@@ -69,6 +69,17 @@ def wilson_interval(successes: int, trials: int, z: float = 1.96) -> tuple[float
     return float(centre - half), float(centre + half)
 
 
+def sign_test_p(wins: int, losses: int) -> float:
+    """Two-sided p-value of the exact sign test that paired comparisons favour either side:
+    `wins` and `losses` out of wins + losses (ties left out), binomial with p = 1/2; 1.0 when
+    there are none."""
+    n = wins + losses
+    if min(wins, losses) < 0:
+        raise UsageError(f"counts must be non-negative, got {wins} and {losses}")
+    tail = sum(math.comb(n, i) for i in range(max(wins, losses), n + 1))
+    return min(1.0, 2.0 * tail / 2.0**n)
+
+
 def two_proportion_p(k1: int, n1: int, k2: int, n2: int) -> float:
     """Two-sided p-value of the pooled two-proportion z-test that k1/n1 and k2/n2 differ
     (robots as independent trials); 1.0 when both rates are 0 or both 1."""

@@ -145,9 +145,10 @@ def _claims(checked: list[dict]) -> list[str]:
         f"{held} of {len(checked)} claims hold here. Holds: Ours ahead (for Oracle: not clearly behind)"
         "; reversed: the other method ahead. Survival rates are compared with a "
         f"two-proportion z-test at {claims.ALPHA:g} (each robot an independent trial; pp: percentage "
-        f"points); training rewards (mean ± standard deviation over the last {claims.FINAL_ITERATIONS} "
-        "iterations) differ when the gap exceeds the larger spread; the other figures have no noise "
-        "estimate and are compared by sign."
+        f"points); E_vel and E_ori with the sign test over the force conditions at {claims.ALPHA:g} "
+        "(Ours' score against the other's, condition by condition); training rewards (mean ± "
+        f"standard deviation over the last {claims.FINAL_ITERATIONS} iterations) differ when the gap "
+        "exceeds the larger spread; the other figures have no noise estimate and are compared by sign."
     )
     header = ["the paper's claim", "paper", "this run", "verdict"]
     return _table("The paper's comparisons, checked", header, rows, note)
