@@ -12,7 +12,7 @@ from forceloco import cli
 from forceloco.eval import protocols
 from forceloco.eval.controller import Controller
 from forceloco.eval.evaluate import ORDER, evaluate, parse_checkpoints
-from forceloco.hardware import cpu_model
+from forceloco.hardware import machine
 from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
 from forceloco.train.runner import train
@@ -111,7 +111,7 @@ def test_each_part_records_the_machine_it_ran_on(smoke_checkpoints, tmp_path):
     evaluate({"dr": smoke_checkpoints["dr"]}, ["survival"], s, out)
     part = out / "survival" / "dr.json"
     record = json.loads(part.read_text())
-    assert record["machine"] == (cpu_model() or "unknown CPU")
+    assert record["machine"] == (machine() or "unknown CPU")
     assert f"| {record['code']} | {record['machine']} |" in (out / "report.md").read_text()
 
     # a part from before machines were recorded is still reused, and says so

@@ -15,13 +15,13 @@ def machine() -> dict[str, Any]:
     import mujoco
     import numpy
 
+    from forceloco import hardware
     from forceloco.algo.ppo import native_bf16
-    from forceloco.hardware import cpu_model
 
     return {
         "cpus": os.cpu_count(),
         "processor": platform.processor() or platform.machine(),
-        "cpu_model": cpu_model(),
+        "cpu_model": hardware.machine(),  # model and widest vector extension
         #: False: every "bf16" figure of this machine ran in fp32 (`ppo.precision`)
         "native_bf16": native_bf16(),
         "python": platform.python_version(),

@@ -16,7 +16,7 @@ from tqdm import tqdm
 from forceloco.errors import UsageError
 from forceloco.eval import claims, figures, protocols, report
 from forceloco.eval.controller import Controller
-from forceloco.hardware import cpu_model
+from forceloco.hardware import machine as this_machine
 from forceloco.nets.context import VARIANTS
 from forceloco.train import checkpoint
 
@@ -98,7 +98,7 @@ def evaluate(
     controllers = {m: Controller.from_checkpoint(c, source=str(files[m])) for m, c in ckpts.items()}
     sources = {m: _source(f) for m, f in files.items()}
     # recorded with each part, not compared: parts outlive commits and machines
-    code, machine = checkpoint.code_version(), cpu_model() or "unknown CPU"
+    code, machine = checkpoint.code_version(), this_machine() or "unknown CPU"
     out.mkdir(parents=True, exist_ok=True)
     names = [n for n in ORDER if n in protocol_names]
     jobs = [(name, method) for name in names for method in controllers]
