@@ -108,6 +108,13 @@ def test_each_claim_gets_the_verdict_its_figures_give():
     assert not any("IA" in claim for claim in v)  # IA was not evaluated: none of its claims
 
 
+def test_a_negative_reduction_reads_as_higher():
+    checked = {c["claim"]: c for c in claims.check(RESULTS, 1000, {})}
+    ori = checked["Ours has a lower pooled orientation score E_ori than DR (Fig. 8)"]["this_run"]
+    # (0.04 − 0.05) / 0.04 = −25 %: Ours' score is 25 % higher, never "−25.0 % lower"
+    assert ori.startswith("25.0 % higher (0.0500 vs 0.0400); lower in 0 of 21 force conditions")
+
+
 def test_a_pooled_reduction_that_few_conditions_share_is_no_significant_difference():
     # Ours' E_vel is 20 % lower pooled, but lower in only 13 of 21 conditions (p = 0.38)
     rows = _tracking_rows("ours", [0.06] * 13 + [0.11] * 8, [0.04] * 21)

@@ -75,7 +75,8 @@ def _tracking(result: dict) -> list[dict]:
                 _claim(
                     f"Ours has a lower pooled {score} score E_{metric} than {base.upper()} (Fig. 8)",
                     f"{100 * paper.TRACKING_REDUCTIONS[(metric, base)]:.1f} % lower",
-                    f"{100 * reduction:.1f} % lower ({ours:.4f} vs {other:.4f}); lower in {wins} of "
+                    f"{100 * abs(reduction):.1f} % {'lower' if reduction >= 0 else 'higher'} "
+                    f"({ours:.4f} vs {other:.4f}); lower in {wins} of "
                     f"{len(pairs)} force conditions (p = {p:.2g})",
                     verdict,
                 )
