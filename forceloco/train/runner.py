@@ -17,7 +17,7 @@ from forceloco.algo.storage import RolloutStorage
 from forceloco.config import apply_overrides, to_dict
 from forceloco.env import Go1Env, layout
 from forceloco.errors import UsageError
-from forceloco.hardware import cpu_model
+from forceloco.hardware import machine
 from forceloco.nets.actor_critic import ActorCritic
 from forceloco.train import checkpoint
 from forceloco.train.config import TrainConfig, config_from_dict
@@ -239,7 +239,7 @@ class Runner:
                 {
                     "iteration": self.iteration,
                     "code_version": self.code_version,
-                    "cpu_model": cpu_model() if self.device.type == "cpu" else str(self.device),
+                    "cpu_model": machine() if self.device.type == "cpu" else str(self.device),
                     "bf16_autocast": bf16,
                     "torch_threads": torch.get_num_threads(),
                 },
