@@ -2,26 +2,38 @@
 
 import csv
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from forceloco.errors import UsageError
 from forceloco.eval import claims, metrics, protocols, report
 
 
-def test_two_proportion_p_matches_a_hand_computed_test():
-    # 60/100 vs 40/100: pooled 0.5, se = sqrt(0.25 · 0.02) = 0.070711, z = 2.8284, p = erfc(2/1)
-    assert metrics.two_proportion_p(60, 100, 40, 100) == pytest.approx(0.0046777, abs=1e-6)
-    assert metrics.two_proportion_p(50, 100, 50, 100) == 1.0
-    assert metrics.two_proportion_p(0, 10, 0, 10) == 1.0 and metrics.two_proportion_p(10, 10, 10, 10) == 1.0
+def test_paired_p_is_the_sign_test_over_the_robots_where_one_method_survives():
+    # 10 robots survive only with the first method, 2 only with the second, 3 with both, 5 with
+    # neither: 2 · (C(12,0) + C(12,1) + C(12,2)) / 2^12 = 2 · 79 / 4096
+    a = np.array([True] * 10 + [False] * 2 + [True] * 3 + [False] * 5)
+    b = np.array([False] * 10 + [True] * 2 + [True] * 3 + [False] * 5)
+    assert metrics.paired_p(a, b) == pytest.approx(158 / 4096)
+    assert metrics.paired_p(a, a) == 1.0  # no discordant pair, no evidence
+    with pytest.raises(UsageError, match="one shape"):
+        metrics.paired_p(a, b[:-1])
 
 
-@given(st.integers(1, 500), st.integers(1, 500), st.data())
-def test_two_proportion_p_is_a_symmetric_probability(n1, n2, data):
-    k1, k2 = data.draw(st.integers(0, n1)), data.draw(st.integers(0, n2))
-    p = metrics.two_proportion_p(k1, n1, k2, n2)
-    assert 0.0 <= p <= 1.0
-    assert p == pytest.approx(metrics.two_proportion_p(k2, n2, k1, n1))
+def test_the_sign_test_stays_exact_for_thousands_of_robots():
+    assert metrics.sign_test_p(1600, 1472) == pytest.approx(0.022, abs=0.001)  # z = 2.30
+    assert 0.0 <= metrics.sign_test_p(3072, 0) < 1e-300
+
+
+@given(st.lists(st.booleans(), min_size=1, max_size=300))
+def test_packed_outcomes_unpack_to_the_same_robots(flags):
+    text = metrics.pack_outcomes(np.array(flags))
+    assert len(text) == 2 * -(-len(flags) // 8)  # one byte per 8 robots, as hex
+    assert metrics.unpack_outcomes(text, len(flags)).tolist() == flags
+    with pytest.raises(UsageError, match="cannot hold"):
+        metrics.unpack_outcomes(text, len(flags) + 8)
 
 
 def test_sign_test_p_matches_a_hand_computed_test():
@@ -40,7 +52,11 @@ def test_sign_test_p_is_symmetric_and_falls_as_one_side_wins_more(wins, losses):
 
 
 def _rates(x: int, y: int, z: int, n: int = 1000) -> dict:
-    return {"x": x / n, "y": y / n, "z": z / n, "mean": (x + y + z) / (3 * n)}
+    """A survival summary where the first x (y, z) of n robots survive: with the same n, every
+    robot one method saves the other loses, or the other way round, never both."""
+    cases = zip("xyz", (x, y, z), strict=True)
+    survived = {case: metrics.pack_outcomes(np.arange(n) < k) for case, k in cases}
+    return {"x": x / n, "y": y / n, "z": z / n, "mean": (x + y + z) / (3 * n), "survived": survived}
 
 
 TRACKING = {"ours": {"e_vel": 0.08, "e_ori": 0.05}, "dr": {"e_vel": 0.10, "e_ori": 0.04}}
@@ -132,7 +148,7 @@ def test_a_pooled_reduction_that_few_conditions_share_is_no_significant_differen
 def test_survival_cells_give_counts_gap_and_the_papers_gap():
     rows = {c["claim"]: c for c in claims.check(RESULTS, 1000, {})}
     x = rows["Ours survives more often than DR, the x case (Table IV)"]
-    assert x["this_run"].startswith("+30.0 pp (900 vs 600 of 1000; p = ")
+    assert x["this_run"].startswith("+30.0 pp (900 vs 600 of 1000; 300 vs 0 survive with one only; p = ")
     assert x["paper"] == "+5.3 pp"  # Table IV: 100.00 % vs 94.73 %
     mean = rows["Ours survives more often than DR, mean over the three cases (Table IV)"]
     assert "2650 vs 2385 of 3000" in mean["this_run"] and mean["paper"] == "+26.3 pp"

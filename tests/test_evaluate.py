@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from forceloco import cli
-from forceloco.eval import protocols
+from forceloco.eval import metrics, protocols
 from forceloco.eval.controller import Controller
 from forceloco.eval.evaluate import ORDER, evaluate, parse_checkpoints
 from forceloco.hardware import machine
@@ -121,6 +121,24 @@ def test_each_part_records_the_machine_it_ran_on(smoke_checkpoints, tmp_path):
     evaluate({"dr": smoke_checkpoints["dr"]}, ["survival"], s, out, resume=True)
     assert part.stat().st_mtime_ns == stamp
     assert f"| {record['code']} | not recorded |" in (out / "report.md").read_text()
+
+
+def test_resume_remakes_a_survival_part_without_per_robot_outcomes(smoke_checkpoints, tmp_path, capsys):
+    out = tmp_path / "eval"
+    s = protocols.Settings(robots=1, survival_robots=3, seconds=0.2, progress=False)
+    evaluate({"dr": smoke_checkpoints["dr"]}, ["survival"], s, out)
+    part = out / "survival" / "dr.json"
+    record = json.loads(part.read_text())
+    survived = record["part"]["summary"]["dr"]["survived"]
+    for case in ("x", "y", "z"):  # 3 robots in one packed byte, matching the rate
+        flags = metrics.unpack_outcomes(survived[case], 3)
+        assert flags.mean() == pytest.approx(record["part"]["summary"]["dr"][case])
+    # a part from before outcomes were saved: the paired test cannot use it, so it runs again
+    del record["part"]["summary"]["dr"]["survived"]
+    part.write_text(json.dumps(record))
+    evaluate({"dr": smoke_checkpoints["dr"]}, ["survival"], s, out, resume=True)
+    assert "survived" in json.loads(part.read_text())["part"]["summary"]["dr"]
+    assert "lacks survived (made by older code): running it again" in capsys.readouterr().err
 
 
 class _Recording:

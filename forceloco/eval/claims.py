@@ -2,8 +2,8 @@
 
 Each claim compares Ours with one other method on one measured figure and gets a verdict:
 "holds" (Ours ahead), "reversed" (the other method ahead), "no significant difference"
-(survival rates: two-proportion z-test at 5 %; E_vel, E_ori: sign test over the force
-conditions at 5 %) or "within the spread" (final training rewards); against Oracle, Ours
+(survival: paired McNemar test over the robots at 5 %; E_vel, E_ori: sign test over the
+force conditions at 5 %) or "within the spread" (final training rewards); against Oracle, Ours
 holds when it is not clearly behind (docs/evaluation.md). A claim whose methods or protocol
 were not evaluated is left out, so the list grows as variants are added.
 """
@@ -39,11 +39,10 @@ def _claim(claim: str, paper_text: str, this_run: str, verdict: str) -> dict[str
     return {"claim": claim, "paper": paper_text, "this_run": this_run, "verdict": verdict}
 
 
-def _rate_verdict(k_ours: int, k_other: int, n: int) -> tuple[str, float]:
-    p = metrics.two_proportion_p(k_ours, n, k_other, n)
-    if p >= ALPHA:
-        return NO_DIFFERENCE, p
-    return (HOLDS if k_ours > k_other else REVERSED), p
+def _survived(rates: dict, case: str, robots: int) -> np.ndarray:
+    """One method's per-robot survival (R,) in `case`, or the three cases' robots for 'mean'."""
+    cases = ("x", "y", "z") if case == "mean" else (case,)
+    return np.concatenate([metrics.unpack_outcomes(rates["survived"][c], robots) for c in cases])
 
 
 def _condition_scores(rows: list[dict], method: str, metric: str) -> dict[str, float]:
@@ -91,15 +90,17 @@ def _paper_rate(method: str, case: str) -> float:
 
 
 def _survival(summary: dict, robots: int) -> list[dict]:
+    """Survival robot by robot: robot r meets the same force sign and random draws under every
+    method, so the counts are compared with the paired (McNemar) test."""
     out = []
-    ours = summary["ours"]
     for other in ("dr", "ia", "oracle"):
         if other not in summary:
             continue
         for case in ("mean",) if other == "oracle" else ("x", "y", "z", "mean"):
-            n = robots * (3 if case == "mean" else 1)  # the mean pools the three cases' robots
-            k_ours, k_other = round(ours[case] * n), round(summary[other][case] * n)
-            verdict, p = _rate_verdict(k_ours, k_other, n)
+            mine, theirs = (_survived(summary[m], case, robots) for m in ("ours", other))
+            k_ours, k_other, n = int(mine.sum()), int(theirs.sum()), mine.size
+            p = metrics.paired_p(mine, theirs)
+            verdict = NO_DIFFERENCE if p >= ALPHA else HOLDS if k_ours > k_other else REVERSED
             where = "mean over the three cases" if case == "mean" else f"the {case} case"
             if other == "oracle":
                 claim = f"Ours' survival is close to Oracle's, {where} (Table IV)"
@@ -107,7 +108,9 @@ def _survival(summary: dict, robots: int) -> list[dict]:
             else:
                 claim = f"Ours survives more often than {other.upper()}, {where} (Table IV)"
             ref = _paper_rate("ours", case) - _paper_rate(other, case)
-            this_run = f"{100 * (k_ours - k_other) / n:+.1f} pp ({k_ours} vs {k_other} of {n}; p = {p:.2g})"
+            only = f"{int((mine & ~theirs).sum())} vs {int((~mine & theirs).sum())} survive with one only"
+            gap = 100 * (k_ours - k_other) / n
+            this_run = f"{gap:+.1f} pp ({k_ours} vs {k_other} of {n}; {only}; p = {p:.2g})"
             out.append(_claim(claim, f"{100 * ref:+.1f} pp", this_run, verdict))
     return out
 

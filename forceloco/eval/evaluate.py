@@ -66,18 +66,24 @@ def _source(file: Path) -> dict[str, str]:
     return {"checkpoint": str(file), "sha256": hashlib.sha256(file.read_bytes()).hexdigest()}
 
 
-def _reusable(path: Path, source: dict, settings: dict) -> dict | None:
+def _reusable(path: Path, source: dict, settings: dict, keeps: tuple[str, ...]) -> dict | None:
     """The record saved at `path` (source, settings, code, part) if it was made from the same
-    checkpoint file (by SHA-256) with the same settings, else None (and a line saying why it
-    runs again)."""
+    checkpoint file (by SHA-256) with the same settings and its summary has every entry in
+    `keeps`, else None (and a line saying why it runs again)."""
     if not path.is_file():
         return None
     saved = json.loads(path.read_text())
     same_checkpoint = saved.get("source", {}).get("sha256") == source["sha256"]
-    if same_checkpoint and saved.get("settings") == settings:
+    missing = [k for k in keeps if not all(k in entry for entry in saved["part"]["summary"].values())]
+    if same_checkpoint and saved.get("settings") == settings and not missing:
         return saved
-    why = "other settings" if same_checkpoint else "another checkpoint"
-    tqdm.write(f"{path} was made with {why}: running it again", file=sys.stderr)
+    if not same_checkpoint:
+        why = "was made with another checkpoint"
+    elif missing:
+        why = f"lacks {', '.join(missing)} (made by older code)"
+    else:
+        why = "was made with other settings"
+    tqdm.write(f"{path} {why}: running it again", file=sys.stderr)
     return None
 
 
@@ -108,7 +114,7 @@ def evaluate(
         protocol = protocols.PROTOCOLS[name]
         path = out / name.replace("-", "_") / f"{method}.json"
         used = protocol.settings(settings)
-        record = _reusable(path, sources[method], used) if resume else None
+        record = _reusable(path, sources[method], used, protocol.keeps) if resume else None
         if record is None:
             part = protocol.part(method, controllers[method], settings)
             record = {

@@ -77,17 +77,27 @@ def sign_test_p(wins: int, losses: int) -> float:
     if min(wins, losses) < 0:
         raise UsageError(f"counts must be non-negative, got {wins} and {losses}")
     tail = sum(math.comb(n, i) for i in range(max(wins, losses), n + 1))
-    return min(1.0, 2.0 * tail / 2.0**n)
+    return min(1.0, 2 * tail / 2**n)  # exact integers: n runs to thousands of robots
 
 
-def two_proportion_p(k1: int, n1: int, k2: int, n2: int) -> float:
-    """Two-sided p-value of the pooled two-proportion z-test that k1/n1 and k2/n2 differ
-    (robots as independent trials); 1.0 when both rates are 0 or both 1."""
-    if min(n1, n2) <= 0:
-        raise UsageError(f"a rate needs at least one trial, got {n1} and {n2}")
-    pooled = (k1 + k2) / (n1 + n2)
-    se = math.sqrt(pooled * (1.0 - pooled) * (1.0 / n1 + 1.0 / n2))
-    if se == 0.0:
-        return 1.0
-    z = (k1 / n1 - k2 / n2) / se
-    return math.erfc(abs(z) / math.sqrt(2.0))
+def paired_p(a: np.ndarray, b: np.ndarray) -> float:
+    """Two-sided p-value of the exact McNemar test that paired outcomes a, b (R,) bool (robot r
+    of one method against robot r of the other, on the same random draws) differ: the sign
+    test over the pairs where exactly one succeeds."""
+    a, b = np.asarray(a, dtype=bool), np.asarray(b, dtype=bool)
+    if a.shape != b.shape:
+        raise UsageError(f"paired outcomes need one shape, got {a.shape} and {b.shape}")
+    return sign_test_p(int((a & ~b).sum()), int((~a & b).sum()))
+
+
+def pack_outcomes(flags: np.ndarray) -> str:
+    """Per-robot booleans (R,) as a hex string, 8 robots a byte: compact enough for a JSON part."""
+    return np.packbits(np.asarray(flags, dtype=bool)).tobytes().hex()
+
+
+def unpack_outcomes(text: str, robots: int) -> np.ndarray:
+    """The (robots,) bool array `pack_outcomes` wrote as `text`."""
+    bits = np.unpackbits(np.frombuffer(bytes.fromhex(text), dtype=np.uint8))
+    if not 0 <= bits.size - robots < 8:
+        raise UsageError(f"outcomes of {bits.size} robots cannot hold {robots}")
+    return bits[:robots].astype(bool)

@@ -152,6 +152,8 @@ def survival(method: str, ctl: Controller, s: Settings) -> dict:
     rates["ci95"] = {
         axis: metrics.wilson_interval(int((~res.fell[c]).sum()), r) for c, (axis, _) in enumerate(SURVIVAL)
     }
+    # robot by robot, for the paired test: robot r meets the same draws under every method
+    rates["survived"] = {axis: metrics.pack_outcomes(~res.fell[c]) for c, (axis, _) in enumerate(SURVIVAL)}
     cases = [*(axis for axis, _ in SURVIVAL), "mean"]
     rows = [_row("survival", method, axis, "survival", rates[axis], 0.0) for axis in cases]
     return {"rows": rows, "summary": {method: rates}, "series": {}}
@@ -308,11 +310,13 @@ COMMON_SETTINGS = ("seed", "backend", "device", "friction")
 class Protocol:
     """A protocol: `part` runs it for one method (rows, summary and series keyed by method);
     `finish` adds what compares methods to the joined summary; `reads` names the settings
-    besides `COMMON_SETTINGS` that its numbers depend on."""
+    besides `COMMON_SETTINGS` that its numbers depend on; `keeps` the summary entries that
+    `--resume` needs in a saved part."""
 
     part: Callable[[str, Controller, Settings], dict]
     reads: tuple[str, ...]
     finish: Callable[[dict], None] = lambda summary: None
+    keeps: tuple[str, ...] = ()
 
     def join(self, parts: list[dict]) -> dict:
         """One result from per-method parts (in the given order); the parts are not changed."""
@@ -332,7 +336,7 @@ class Protocol:
 PROTOCOLS: dict[str, Protocol] = {
     "force": Protocol(force_sweep, ("robots", "seconds")),
     "tracking": Protocol(tracking_sweep, ("robots", "seconds"), _reductions),
-    "survival": Protocol(survival, ("survival_robots", "seconds")),
+    "survival": Protocol(survival, ("survival_robots", "seconds"), keeps=("survived",)),
     "transient": Protocol(transient, ("robots",)),
     "payload": Protocol(payload, ("robots",)),
     "pulls": Protocol(pulls, ("robots",)),

@@ -143,10 +143,11 @@ def _claims(checked: list[dict]) -> list[str]:
     held = sum(c["verdict"] == claims.HOLDS for c in checked)
     note = (
         f"{held} of {len(checked)} claims hold here. Holds: Ours ahead (for Oracle: not clearly behind)"
-        "; reversed: the other method ahead. Survival rates are compared with a "
-        f"two-proportion z-test at {claims.ALPHA:g} (each robot an independent trial; pp: percentage "
-        f"points); E_vel and E_ori with the sign test over the force conditions at {claims.ALPHA:g} "
-        "(Ours' score against the other's, condition by condition); training rewards (mean ± "
+        "; reversed: the other method ahead. Survival is compared robot by robot with the exact "
+        f"McNemar test at {claims.ALPHA:g} (robot r meets the same force sign and random draws "
+        "under every method; pp: percentage points); E_vel and E_ori with the sign test over the "
+        f"force conditions at {claims.ALPHA:g} (Ours' score against the other's, condition by "
+        "condition); training rewards (mean ± "
         f"standard deviation over the last {claims.FINAL_ITERATIONS} iterations) differ when the gap "
         "exceeds the larger spread; the other figures have no noise estimate and are compared by sign."
     )
