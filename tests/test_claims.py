@@ -77,6 +77,18 @@ TRACKING_ROWS = _tracking_rows("ours", [0.08] * 18 + [0.12] * 3, [0.05] * 21) + 
     "dr", [0.10] * 21, [0.04] * 21
 )
 
+
+def _drift(peak: float, robots: list[float]) -> dict:
+    """A transient summary: the robot-mean trace's peak planar speed and each robot's, m/s."""
+    return {"max_planar_speed_mps": peak, "per_robot": {"peak_planar_speed_mps": robots}}
+
+
+def _payload_body(height: float, pitch: float, robots: int) -> dict:
+    """A payload-walk summary where every robot has the robot-mean figures (m, degrees)."""
+    per_robot = {"height_at_3s_m": [height] * robots, "pitch_at_7p5s_deg": [pitch] * robots}
+    return {"height_at_3s_m": height, "pitch_at_7p5s_deg": pitch, "per_robot": per_robot}
+
+
 RESULTS = {
     "tracking": {"rows": TRACKING_ROWS, "summary": TRACKING},
     "survival": {
@@ -86,11 +98,11 @@ RESULTS = {
             "oracle": _rates(990, 1000, 900),
         }
     },
-    "transient": {"summary": {"ours": {"max_planar_speed_mps": 0.2}, "dr": {"max_planar_speed_mps": 0.3}}},
+    "transient": {"summary": {"ours": _drift(0.2, [0.2] * 20), "dr": _drift(0.3, [0.3] * 20)}},
     "payload-walk": {
         "summary": {
-            "ours": {"height_at_3s_m": 0.25, "pitch_at_7p5s_deg": 4.0},
-            "dr": {"height_at_3s_m": 0.24, "pitch_at_7p5s_deg": -2.0},
+            "ours": _payload_body(0.25, 4.0, 20),
+            "dr": _payload_body(0.24, -2.0, 20),
         }
     },
 }
@@ -142,6 +154,34 @@ def test_a_pooled_reduction_that_few_conditions_share_is_no_significant_differen
     # E_ori ties in every condition: no evidence either way, whatever the pooled figures say
     assert checked["Ours has a lower pooled orientation score E_ori than DR (Fig. 8)"]["verdict"] == (
         "no significant difference"
+    )
+
+
+def test_drift_and_payload_are_tested_robot_by_robot():
+    # the robot-mean peaks put Ours ahead, but only 11 of 20 robots drift less: p = 0.82
+    transient = {"summary": {"ours": _drift(0.2, [0.1] * 11 + [0.4] * 9), "dr": _drift(0.3, [0.3] * 20)}}
+    # 15 of 20 robots carry the body higher (p = 0.041), 5 lower; 3 ties left out of the count
+    heights = [0.25] * 15 + [0.20] * 5 + [0.24] * 3
+    body = {"ours": {**_payload_body(0.24, -1.0, 23)}, "dr": _payload_body(0.23, 0.5, 23)}
+    body["ours"]["per_robot"] = {"height_at_3s_m": heights, "pitch_at_7p5s_deg": [-1.0] * 23}
+    body["dr"]["per_robot"]["height_at_3s_m"] = [0.24] * 23
+    checked = {
+        c["claim"]: c
+        for c in claims.check({"transient": transient, "payload-walk": {"summary": body}}, 1, {})
+    }
+    drift = checked["Ours drifts less than DR when pushed while standing (Fig. 9)"]
+    assert drift["verdict"] == "no significant difference"
+    assert drift["this_run"] == "max planar speed 0.200 vs 0.300 m/s; lower in 11 of 20 robots (p = 0.82)"
+    height = checked["Ours carries the 8.5 kg payload higher than DR, height at 3 s (Fig. 6)"]
+    assert height["verdict"] == "holds" and height["this_run"].endswith(
+        "higher in 15 of 20 robots (p = 0.041)"
+    )
+    assert height["paper"] == "25.9 vs 24.0 cm (hardware)"
+    pitch = checked["Ours carries the 8.5 kg payload flatter than DR, absolute pitch at 7.5 s (Fig. 6)"]
+    # |−1.0| > |0.5| in every robot: DR's body rides flatter
+    assert (
+        pitch["verdict"] == "reversed"
+        and pitch["this_run"] == "-1.0 vs 0.5°; flatter in 0 of 23 robots (p = 2.4e-07)"
     )
 
 

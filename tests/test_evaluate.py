@@ -63,6 +63,18 @@ def test_evaluate_all_writes_every_file(smoke_checkpoints, tmp_path):
     assert "Ours ends training with a higher reward than DR (Fig. 7)" in claimed
     assert "Ours survives more often than DR, mean over the three cases (Table IV)" in claimed
     assert len(claimed) == 10 and "## The paper's comparisons, checked" in report
+    # the per-robot figures the drift and payload claims test are the robot-mean figures' robots
+    for name, key, robot_key in (
+        ("transient", "max_planar_speed_mps", None),
+        ("payload-walk", "height_at_3s_m", "height_at_3s_m"),
+        ("payload-walk", "pitch_at_7p5s_deg", "pitch_at_7p5s_deg"),
+    ):
+        entry = summary[name]["dr"]
+        if robot_key is None:  # the peak of the mean trace is at most the mean of the peaks
+            assert entry[key] <= np.mean(entry["per_robot"]["peak_planar_speed_mps"]) + 1e-12
+        else:
+            assert np.mean(entry["per_robot"][robot_key]) == pytest.approx(entry[key], abs=1e-9), key
+        assert len(next(iter(entry["per_robot"].values()))) == 2
 
     # --resume keeps finished parts (their files are not rewritten)
     stamp = (out / "force" / "ours.json").stat().st_mtime_ns

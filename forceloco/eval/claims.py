@@ -2,14 +2,16 @@
 
 Each claim compares Ours with one other method on one measured figure and gets a verdict:
 "holds" (Ours ahead), "reversed" (the other method ahead), "no significant difference"
-(survival: paired McNemar test over the robots at 5 %; E_vel, E_ori: sign test over the
-force conditions at 5 %) or "within the spread" (final training rewards); against Oracle, Ours
-holds when it is not clearly behind (docs/evaluation.md). A claim whose methods or protocol
-were not evaluated is left out, so the list grows as variants are added.
+at 5 % (survival: paired McNemar test over the robots; E_vel, E_ori: sign test over the
+force conditions; drift and the payload body: sign test over the robots) or "within the
+spread" (final training rewards); against Oracle, Ours holds when it is not clearly behind
+(docs/evaluation.md). A claim whose methods or protocol were not evaluated is left out, so
+the list grows as variants are added.
 """
 
 from __future__ import annotations
 
+import operator
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +41,24 @@ def _claim(claim: str, paper_text: str, this_run: str, verdict: str) -> dict[str
     return {"claim": claim, "paper": paper_text, "this_run": this_run, "verdict": verdict}
 
 
+def _sign_verdict(wins: int, losses: int, ahead: bool) -> tuple[str, float]:
+    """The verdict of paired comparisons, Ours better in `wins` and worse in `losses` (exact
+    sign test), given whether the headline figure puts Ours `ahead`: a significant count that
+    agrees with it holds (or is reversed, Ours behind), anything else is no clear difference."""
+    p = metrics.sign_test_p(wins, losses)
+    if p < ALPHA and ahead and wins > losses:
+        return HOLDS, p
+    if p < ALPHA and not ahead and losses > wins:
+        return REVERSED, p
+    return NO_DIFFERENCE, p
+
+
+def _robot_by_robot(mine: list[float], theirs: list[float], better) -> tuple[int, int]:
+    """Robots where Ours is `better(a, b)` than the other method's robot r, and the other way."""
+    pairs = list(zip(mine, theirs, strict=True))
+    return sum(better(a, b) for a, b in pairs), sum(better(b, a) for a, b in pairs)
+
+
 def _survived(rates: dict, case: str, robots: int) -> np.ndarray:
     """One method's per-robot survival (R,) in `case`, or the three cases' robots for 'mean'."""
     cases = ("x", "y", "z") if case == "mean" else (case,)
@@ -63,13 +83,7 @@ def _tracking(result: dict) -> list[dict]:
             mine, theirs = (_condition_scores(rows, method, f"d_{metric}") for method in ("ours", base))
             pairs = [(mine[c], theirs[c]) for c in mine if c in theirs]
             wins, losses = sum(a < b for a, b in pairs), sum(a > b for a, b in pairs)
-            p = metrics.sign_test_p(wins, losses)
-            if p < ALPHA and reduction > 0 and wins > losses:
-                verdict = HOLDS
-            elif p < ALPHA and reduction < 0 and losses > wins:
-                verdict = REVERSED
-            else:
-                verdict = NO_DIFFERENCE
+            verdict, p = _sign_verdict(wins, losses, reduction > 0)
             out.append(
                 _claim(
                     f"Ours has a lower pooled {score} score E_{metric} than {base.upper()} (Fig. 8)",
@@ -116,43 +130,64 @@ def _survival(summary: dict, robots: int) -> list[dict]:
 
 
 def _transient(summary: dict) -> list[dict]:
+    """Drift: the peak planar speed of the robot-mean trace, tested robot by robot (each
+    robot's own peak against the other method's robot r)."""
     out = []
-    ours = summary["ours"]["max_planar_speed_mps"]
+    ours = summary["ours"]
     for base in ("dr", "ia"):
         if base in summary:
-            other = summary[base]["max_planar_speed_mps"]
+            other = summary[base]
+            mine, theirs = ours["max_planar_speed_mps"], other["max_planar_speed_mps"]
+            wins, losses = _robot_by_robot(
+                ours["per_robot"]["peak_planar_speed_mps"],
+                other["per_robot"]["peak_planar_speed_mps"],
+                operator.lt,
+            )
+            verdict, p = _sign_verdict(wins, losses, mine < theirs)
             out.append(
                 _claim(
                     f"Ours drifts less than {base.upper()} when pushed while standing (Fig. 9)",
                     "smaller oscillations (no figure)",
-                    f"max planar speed {ours:.3f} vs {other:.3f} m/s",
-                    HOLDS if ours < other else REVERSED,
+                    f"max planar speed {mine:.3f} vs {theirs:.3f} m/s; lower in {wins} of "
+                    f"{wins + losses} robots (p = {p:.2g})",
+                    verdict,
                 )
             )
     return out
 
 
 def _payload_walk(summary: dict) -> list[dict]:
+    """The 8.5 kg body: height at 3 s and absolute pitch at 7.5 s of the robot-mean traces,
+    tested robot by robot."""
     if "dr" not in summary:
         return []
     ours, dr = summary["ours"], summary["dr"]
     ref_ours, ref_dr = paper.PAYLOAD_WALK["ours"], paper.PAYLOAD_WALK["dr"]
-    height = ours["height_at_3s_m"] > dr["height_at_3s_m"]
-    pitch = abs(ours["pitch_at_7p5s_deg"]) < abs(dr["pitch_at_7p5s_deg"])
-    return [
-        _claim(
-            "Ours carries the 8.5 kg payload higher than DR, height at 3 s (Fig. 6)",
-            f"{100 * ref_ours['height_at_3s_m']:.1f} vs {100 * ref_dr['height_at_3s_m']:.1f} cm (hardware)",
-            f"{100 * ours['height_at_3s_m']:.1f} vs {100 * dr['height_at_3s_m']:.1f} cm",
-            HOLDS if height else REVERSED,
+    rows = (  # figure, its claim's word and name, Ours better when, shown as
+        ("height_at_3s_m", "higher", "height at 3 s", operator.gt, lambda v: f"{100 * v:.1f}", " cm"),
+        (
+            "pitch_at_7p5s_deg",
+            "flatter",
+            "absolute pitch at 7.5 s",
+            lambda a, b: abs(a) < abs(b),
+            "{:.1f}".format,
+            "°",
         ),
-        _claim(
-            "Ours carries the 8.5 kg payload flatter than DR, absolute pitch at 7.5 s (Fig. 6)",
-            f"{ref_ours['pitch_at_7p5s_deg']} vs {ref_dr['pitch_at_7p5s_deg']}° (hardware)",
-            f"{ours['pitch_at_7p5s_deg']:.1f} vs {dr['pitch_at_7p5s_deg']:.1f}°",
-            HOLDS if pitch else REVERSED,
-        ),
-    ]
+    )
+    out = []
+    for key, word, figure, better, shown, unit in rows:
+        wins, losses = _robot_by_robot(ours["per_robot"][key], dr["per_robot"][key], better)
+        verdict, p = _sign_verdict(wins, losses, better(ours[key], dr[key]))
+        out.append(
+            _claim(
+                f"Ours carries the 8.5 kg payload {word} than DR, {figure} (Fig. 6)",
+                f"{shown(ref_ours[key])} vs {shown(ref_dr[key])}{unit} (hardware)",
+                f"{shown(ours[key])} vs {shown(dr[key])}{unit}; {word} in {wins} of {wins + losses} robots "
+                f"(p = {p:.2g})",
+                verdict,
+            )
+        )
+    return out
 
 
 def _training(rewards: dict[str, dict[str, float]]) -> list[dict]:

@@ -176,7 +176,9 @@ def _timeline(controller: Controller, seconds: float, s: Settings, force_at, bac
         else:
             env.set_force(np.asarray(f, dtype=float))
 
-    return rollout.run(env, controller, _steps(seconds), 1, schedule=schedule, progress=s.progress)
+    return rollout.run(
+        env, controller, _steps(seconds), 1, schedule=schedule, progress=s.progress, per_robot=True
+    )
 
 
 def _trace_series(res: rollout.Rollout) -> dict:
@@ -206,6 +208,8 @@ def transient(method: str, ctl: Controller, s: Settings) -> dict:
         late = res.time > 3.0
         entry["steady_rmse_n"] = float(np.sqrt(np.mean((est[late] - TRANSIENT_FORCE) ** 2)))
     rows = [_row("transient", method, k, k, v, 0.0) for k, v in entry.items() if v is not None]
+    # robot r meets the same draws under every method: the claims compare them robot by robot
+    entry["per_robot"] = {"peak_planar_speed_mps": res.robot_traces["planar_speed"].max(axis=0).tolist()}
     series = {"force_n": TRANSIENT_FORCE.tolist(), method: _trace_series(res)}
     return {"rows": rows, "summary": {method: entry}, "series": series}
 
@@ -278,9 +282,10 @@ def payload_walk(method: str, ctl: Controller, s: Settings) -> dict:
     t = res.time
     height = np.asarray(tr["height"])
     pitch = np.asarray(tr["pitch_deg"])
+    at_3s, at_7p5s = np.argmin(np.abs(t - 3.0)), np.argmin(np.abs(t - 7.5))
     entry = {
-        "height_at_3s_m": float(height[np.argmin(np.abs(t - 3.0))]),
-        "pitch_at_7p5s_deg": float(pitch[np.argmin(np.abs(t - 7.5))]),
+        "height_at_3s_m": float(height[at_3s]),
+        "pitch_at_7p5s_deg": float(pitch[at_7p5s]),
         "mean_height_m": float(height.mean()),
         "max_abs_pitch_deg": float(np.abs(pitch).max()),
         "falls": int(res.fell.sum()),
@@ -288,6 +293,10 @@ def payload_walk(method: str, ctl: Controller, s: Settings) -> dict:
     if not np.isnan(res.traces["estimate"]).all():
         entry["estimate_standing_n"] = _steady(res, 2.0, 4.0).tolist()
     rows = [_row("payload-walk", method, "", k, v, 0.0) for k, v in entry.items() if np.isscalar(v)]
+    entry["per_robot"] = {
+        "height_at_3s_m": res.robot_traces["height"][at_3s].tolist(),
+        "pitch_at_7p5s_deg": np.degrees(res.robot_traces["pitch"][at_7p5s]).tolist(),
+    }
     return {"rows": rows, "summary": {method: entry}, "series": {"payload_kg": PAYLOAD_MASS, method: tr}}
 
 
@@ -337,8 +346,8 @@ PROTOCOLS: dict[str, Protocol] = {
     "force": Protocol(force_sweep, ("robots", "seconds")),
     "tracking": Protocol(tracking_sweep, ("robots", "seconds"), _reductions),
     "survival": Protocol(survival, ("survival_robots", "seconds"), keeps=("survived",)),
-    "transient": Protocol(transient, ("robots",)),
+    "transient": Protocol(transient, ("robots",), keeps=("per_robot",)),
     "payload": Protocol(payload, ("robots",)),
     "pulls": Protocol(pulls, ("robots",)),
-    "payload-walk": Protocol(payload_walk, ("robots",)),
+    "payload-walk": Protocol(payload_walk, ("robots",), keeps=("per_robot",)),
 }

@@ -145,11 +145,12 @@ def _claims(checked: list[dict]) -> list[str]:
         f"{held} of {len(checked)} claims hold here. Holds: Ours ahead (for Oracle: not clearly behind)"
         "; reversed: the other method ahead. Survival is compared robot by robot with the exact "
         f"McNemar test at {claims.ALPHA:g} (robot r meets the same force sign and random draws "
-        "under every method; pp: percentage points); E_vel and E_ori with the sign test over the "
-        f"force conditions at {claims.ALPHA:g} (Ours' score against the other's, condition by "
-        "condition); training rewards (mean ± "
-        f"standard deviation over the last {claims.FINAL_ITERATIONS} iterations) differ when the gap "
-        "exceeds the larger spread; the other figures have no noise estimate and are compared by sign."
+        "under every method; pp: percentage points); drift and the payload body robot by robot "
+        "with the sign test (each robot's figure against the other method's robot r); E_vel and "
+        "E_ori with the sign test over the force conditions (Ours' score against the other's, "
+        f"condition by condition); a count must also agree with the headline figure. Training "
+        f"rewards (mean ± standard deviation over the last {claims.FINAL_ITERATIONS} iterations) "
+        "differ when the gap exceeds the larger spread."
     )
     header = ["the paper's claim", "paper", "this run", "verdict"]
     return _table("The paper's comparisons, checked", header, rows, note)

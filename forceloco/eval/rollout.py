@@ -40,6 +40,8 @@ class Rollout:
     fell: np.ndarray | None = None  # (C, R) bool: robot fell or overturned at least once
     fall_step: np.ndarray | None = None  # (C, R) int: step of the first fall, −1 if none
     down: np.ndarray | None = None  # (C, R) bool: never fell, but was down (DOWN_HEIGHT_M, DOWN_S)
+    #: (T, N) per robot, with `run(per_robot=True)`: height (m), pitch (rad), planar speed (m/s)
+    robot_traces: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def time(self) -> np.ndarray:
@@ -66,7 +68,7 @@ def _group_mean(x: np.ndarray, conditions: int) -> np.ndarray:
     return x.reshape(conditions, -1, *x.shape[1:]).mean(axis=1)
 
 
-def _pitch(gravity: np.ndarray) -> np.ndarray:
+def pitch(gravity: np.ndarray) -> np.ndarray:
     """Base pitch (N,), rad, about the base y-axis (right hand: positive is nose down), from
     projected gravity: g_x = sin(pitch)."""
     return np.arcsin(np.clip(gravity[:, 0], -1.0, 1.0))
@@ -79,10 +81,13 @@ def run(
     conditions: int = 1,
     schedule=None,
     progress: bool = False,
+    per_robot: bool = False,
 ) -> Rollout:
     """Step the reset, pinned `env` (N = C·R robots) with `controller` for `steps` steps.
 
     `schedule(t, env)`, if given, is called before step t (e.g. to switch forces on at 1 s).
+    `per_robot` keeps each robot's height, pitch and planar speed too (T·N values each, for
+    paired comparisons of a few robots; the sweeps keep robot means only).
     """
     n = env.num_envs
     if steps > env.max_steps - int(env.state.episode_step.max()):
@@ -100,6 +105,7 @@ def run(
     traces = {k: np.full((steps, conditions, 3), np.nan) for k in names}
     traces["height"] = np.zeros(shape)
     traces["pitch"] = np.zeros(shape)
+    robot_traces = {k: np.zeros((steps, n)) for k in ("height", "pitch", "planar_speed")} if per_robot else {}
     fall_step = np.full(n, -1)
     low_steps = np.zeros(n, dtype=int)  # consecutive steps with the base below DOWN_HEIGHT_M
     down = np.zeros(n, dtype=bool)
@@ -136,13 +142,17 @@ def run(
         traces["contact_estimate"][t] = _group_mean(contact, conditions)
         height = env.backend.qpos[:, 2].copy()
         traces["height"][t] = _group_mean(height, conditions)
-        traces["pitch"][t] = _group_mean(_pitch(gravity), conditions)
+        traces["pitch"][t] = _group_mean(pitch(gravity), conditions)
+        if per_robot:
+            robot_traces["height"][t], robot_traces["pitch"][t] = height, pitch(gravity)
+            robot_traces["planar_speed"][t] = np.linalg.norm(lin_vel[:, :2], axis=1)
         fall_step[info["terminated"] & (fall_step < 0)] = t
         low_steps = count_low(low_steps, height, info["terminated"])
         down |= low_steps > down_steps
     return Rollout(
         robots=robots,
         traces=traces,
+        robot_traces=robot_traces,
         fell=(fall_step >= 0).reshape(conditions, robots),
         fall_step=fall_step.reshape(conditions, robots),
         down=(down & (fall_step < 0)).reshape(conditions, robots),
