@@ -194,12 +194,14 @@ def test_survival_cells_give_counts_gap_and_the_papers_gap():
     assert "2650 vs 2385 of 3000" in mean["this_run"] and mean["paper"] == "+26.3 pp"
 
 
-def test_training_reward_gap_within_the_spread_or_behind():
+def test_training_reward_gap_within_the_spread_behind_or_not_comparable():
     rewards = {"ours": {"mean": 0.025, "std": 0.001, "curriculum": 1.0}}
-    rewards["ia"] = {"mean": 0.0255, "std": 0.0004, "curriculum": 0.7}
+    rewards["ia"] = {"mean": 0.0255, "std": 0.0004, "curriculum": 1.0}
+    rewards["dr"] = {"mean": 0.010, "std": 0.0004, "curriculum": 0.7}  # far behind, on easier commands
     rewards["oracle"] = {"mean": 0.030, "std": 0.001, "curriculum": 1.0}
     v = _verdicts(claims.check({}, 1000, rewards))
     assert v == {
+        "Ours ends training with a higher reward than DR (Fig. 7)": "not comparable",
         "Ours ends training with a higher reward than IA (Fig. 7)": "within the spread",
         "Ours' final training reward approaches Oracle's (Fig. 7)": "Oracle ahead",
     }

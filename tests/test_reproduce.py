@@ -73,6 +73,7 @@ def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
         "reversed",
         "no significant difference",
         "within the spread",
+        "not comparable",
         "Oracle ahead",
     }
     for variant in VARIANTS:

@@ -4,7 +4,8 @@ Each claim compares Ours with one other method on one measured figure and gets a
 "holds" (Ours ahead), "reversed" (the other method ahead), "no significant difference"
 at 5 % (survival: paired McNemar test over the robots; E_vel, E_ori: sign test over the
 force conditions; drift and the payload body: sign test over the robots) or "within the
-spread" (final training rewards); against Oracle, Ours holds when it is not clearly behind
+spread" (final training rewards; "not comparable" when the command curricula ended
+apart); against Oracle, Ours holds when it is not clearly behind
 (docs/evaluation.md). A claim whose methods or protocol were not evaluated is left out, so
 the list grows as variants are added.
 """
@@ -23,6 +24,7 @@ ALPHA = 0.05  # significance level of the survival and tracking comparisons
 FINAL_ITERATIONS = 100  # the training reward is averaged over a run's last 100 logged iterations
 HOLDS, REVERSED, ORACLE_AHEAD = "holds", "reversed", "Oracle ahead"
 NO_DIFFERENCE, WITHIN_SPREAD = "no significant difference", "within the spread"
+NOT_COMPARABLE = "not comparable"  # training rewards earned on different command ranges
 
 
 def final_reward(run: Path) -> dict[str, float]:
@@ -192,7 +194,9 @@ def _payload_walk(summary: dict) -> list[dict]:
 
 def _training(rewards: dict[str, dict[str, float]]) -> list[dict]:
     """Final training rewards: a gap within the larger spread of the two windows is no clear
-    difference (successive iterations are correlated, so no test)."""
+    difference (successive iterations are correlated, so no test). Runs whose command
+    curricula ended at different scales earned their rewards on different commands (a
+    narrower range is easier): not comparable."""
     ours = rewards["ours"]
     out = []
     for other in ("dr", "ia", "oracle"):
@@ -207,6 +211,8 @@ def _training(rewards: dict[str, dict[str, float]]) -> list[dict]:
         else:
             claim, ref = f"Ours ends training with a higher reward than {other.upper()} (Fig. 7)", "higher"
             verdict = WITHIN_SPREAD if close else HOLDS if gap > 0 else REVERSED
+        if ours["curriculum"] != theirs["curriculum"]:
+            verdict = NOT_COMPARABLE
         this_run = (
             f"reward per step {ours['mean']:.4f} ± {ours['std']:.4f} vs {theirs['mean']:.4f} ± "
             f"{theirs['std']:.4f} (command curriculum {ours['curriculum']:g} vs {theirs['curriculum']:g})"

@@ -150,7 +150,8 @@ def _claims(checked: list[dict]) -> list[str]:
         "E_ori with the sign test over the force conditions (Ours' score against the other's, "
         f"condition by condition); a count must also agree with the headline figure. Training "
         f"rewards (mean ± standard deviation over the last {claims.FINAL_ITERATIONS} iterations) "
-        "differ when the gap exceeds the larger spread."
+        "differ when the gap exceeds the larger spread, and are not comparable when the two runs' "
+        "command curricula ended at different scales."
     )
     header = ["the paper's claim", "paper", "this run", "verdict"]
     return _table("The paper's comparisons, checked", header, rows, note)
