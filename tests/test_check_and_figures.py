@@ -142,11 +142,13 @@ def test_check_walks_at_the_requested_friction(smoke_run, monkeypatch):
         original(self, mu, ids)
 
     monkeypatch.setattr(Go1Env, "set_friction", record)
-    quick = CheckSettings(robots=2, seconds=0.2, force_robots=1, force_seconds=0.1, friction=0.4)
+    quick = CheckSettings(robots=2, seconds=0.2, force_robots=1, force_seconds=2.1, friction=0.4)
     result = check.check(smoke_run, quick)
     assert pinned == [0.4] and result["walking_friction"] == 0.4
     with pytest.raises(ValueError, match="friction"):
         CheckSettings(friction=0.0)
+    with pytest.raises(ValueError, match="force-seconds must exceed the 2 s"):
+        CheckSettings(force_seconds=1.5)  # no sample would be left for the RMSE
 
 
 def test_check_exits_1_when_a_check_fails_and_validates_json_first(smoke_run, tmp_path):

@@ -57,7 +57,7 @@ def test_check_and_the_protocols_run_on_the_warp_backend(tmp_path):
     from forceloco.train.runner import train
 
     ckpt = train(preset_config("smoke"), tmp_path / "run", progress=False)
-    quick = CheckSettings(robots=2, seconds=0.2, force_robots=1, force_seconds=0.1, backend="warp")
+    quick = CheckSettings(robots=2, seconds=0.2, force_robots=1, force_seconds=2.1, backend="warp")
     result = check.check(ckpt, quick, progress=False)
     assert result["walking"]["falls"] >= 0
     settings = protocols.Settings(survival_robots=1, seconds=0.1, progress=False, backend="warp")

@@ -34,9 +34,10 @@ def rollout_kl(policy, storage, old_std: torch.Tensor, bf16: bool) -> float:
     """KL(rollout policy ‖ `policy`) over every stored sample."""
     total = storage.steps * storage.num_envs
     flat = {name: v.reshape(total, *v.shape[2:]) for name, v in storage.data.items()}
-    with torch.no_grad(), precision(bf16):
-        mean, _ = policy.actor_mean(flat)
-    return float(gaussian_kl(flat["mean"], old_std, mean.float(), policy.std.expand_as(mean)))
+    with torch.no_grad():
+        with precision(bf16):
+            mean, _ = policy.actor_mean(flat)
+        return float(gaussian_kl(flat["mean"], old_std, mean.float(), policy.std.expand_as(mean)))
 
 
 def measure(runner: Runner, group: str, lr: float, context_lr_scale: float = 1.0) -> dict:

@@ -16,12 +16,11 @@ import numpy as np
 import forceloco
 from forceloco.eval import metrics, rollout
 from forceloco.eval.controller import Controller
-from forceloco.eval.settings import CheckSettings
+from forceloco.eval.settings import SETTLE_S, CheckSettings
 
 WALK_E_VEL_MAX = 0.2
 FORCE_RMSE_MAX = 5.0  # N
 FORCE_N = 30.0
-SETTLE_S = 2.0
 DEFAULTS = CheckSettings()
 
 

@@ -10,6 +10,8 @@ from typing import Literal
 from forceloco.config import require
 
 Backend = Literal["mujoco", "warp"]
+#: `forceloco check`'s force RMSE leaves out the first SETTLE_S seconds (the estimate settling)
+SETTLE_S = 2.0
 
 
 def _at_least_one(**counts: int) -> None:
@@ -33,7 +35,7 @@ class CheckSettings:
     robots: int = 64  # robots in the walking test
     seconds: float = 30.0  # walking test length, s
     force_robots: int = 16  # robots per force condition (±30 N along base x, y, z)
-    force_seconds: float = 6.0  # force test length, s (RMSE after the first 2 s)
+    force_seconds: float = 6.0  # force test length, s (RMSE after the first SETTLE_S)
     seed: int = 0  # evaluation seed
     #: diagnostic (ours): feed the actor the simulator's v and ξ instead of the estimated
     #: ones, to tell estimation errors from policy errors
@@ -46,6 +48,11 @@ class CheckSettings:
     def __post_init__(self) -> None:
         _at_least_one(robots=self.robots, force_robots=self.force_robots)
         _positive(seconds=self.seconds, force_seconds=self.force_seconds)
+        require(
+            self.force_seconds > SETTLE_S,
+            f"--force-seconds must exceed the {SETTLE_S:g} s the force RMSE leaves out to settle, "
+            f"got {self.force_seconds}",
+        )
         _friction(self.friction)
 
 
