@@ -142,9 +142,10 @@ def run(
         traces["contact_estimate"][t] = _group_mean(contact, conditions)
         height = env.backend.qpos[:, 2].copy()
         traces["height"][t] = _group_mean(height, conditions)
-        traces["pitch"][t] = _group_mean(pitch(gravity), conditions)
+        base_pitch = pitch(gravity)
+        traces["pitch"][t] = _group_mean(base_pitch, conditions)
         if per_robot:
-            robot_traces["height"][t], robot_traces["pitch"][t] = height, pitch(gravity)
+            robot_traces["height"][t], robot_traces["pitch"][t] = height, base_pitch
             robot_traces["planar_speed"][t] = np.linalg.norm(lin_vel[:, :2], axis=1)
         fall_step[info["terminated"] & (fall_step < 0)] = t
         low_steps = count_low(low_steps, height, info["terminated"])

@@ -47,8 +47,8 @@ class CheckSettings:
 
     def __post_init__(self) -> None:
         _at_least_one(robots=self.robots, force_robots=self.force_robots)
-        _positive(seconds=self.seconds, force_seconds=self.force_seconds)
-        require(
+        _positive(seconds=self.seconds)
+        require(  # also rules out force_seconds <= 0
             self.force_seconds > SETTLE_S,
             f"--force-seconds must exceed the {SETTLE_S:g} s the force RMSE leaves out to settle, "
             f"got {self.force_seconds}",
