@@ -11,15 +11,16 @@ from forceloco.errors import UsageError
 from forceloco.eval import claims, metrics, protocols, report
 
 
-def test_paired_p_is_the_sign_test_over_the_robots_where_one_method_survives():
+def test_mcnemar_is_the_sign_test_over_the_robots_where_one_method_survives():
     # 10 robots survive only with the first method, 2 only with the second, 3 with both, 5 with
     # neither: 2 · (C(12,0) + C(12,1) + C(12,2)) / 2^12 = 2 · 79 / 4096
     a = np.array([True] * 10 + [False] * 2 + [True] * 3 + [False] * 5)
     b = np.array([False] * 10 + [True] * 2 + [True] * 3 + [False] * 5)
-    assert metrics.paired_p(a, b) == pytest.approx(158 / 4096)
-    assert metrics.paired_p(a, a) == 1.0  # no discordant pair, no evidence
+    assert metrics.discordant(a, b) == (10, 2)
+    assert metrics.sign_test_p(*metrics.discordant(a, b)) == pytest.approx(158 / 4096)
+    assert metrics.discordant(a, a) == (0, 0)  # no discordant pair: p = 1, no evidence
     with pytest.raises(UsageError, match="one shape"):
-        metrics.paired_p(a, b[:-1])
+        metrics.discordant(a, b[:-1])
 
 
 def test_the_sign_test_stays_exact_for_thousands_of_robots():

@@ -115,8 +115,8 @@ def _survival(summary: dict, robots: int) -> list[dict]:
         for case in ("mean",) if other == "oracle" else ("x", "y", "z", "mean"):
             mine, theirs = (_survived(summary[m], case, robots) for m in ("ours", other))
             k_ours, k_other, n = int(mine.sum()), int(theirs.sum()), mine.size
-            p = metrics.paired_p(mine, theirs)
-            verdict = NO_DIFFERENCE if p >= ALPHA else HOLDS if k_ours > k_other else REVERSED
+            wins, losses = metrics.discordant(mine, theirs)  # exact McNemar: sign test over them
+            verdict, p = _sign_verdict(wins, losses, wins > losses)
             where = "mean over the three cases" if case == "mean" else f"the {case} case"
             if other == "oracle":
                 claim = f"Ours' survival is close to Oracle's, {where} (Table IV)"
@@ -124,7 +124,7 @@ def _survival(summary: dict, robots: int) -> list[dict]:
             else:
                 claim = f"Ours survives more often than {other.upper()}, {where} (Table IV)"
             ref = _paper_rate("ours", case) - _paper_rate(other, case)
-            only = f"{int((mine & ~theirs).sum())} vs {int((~mine & theirs).sum())} survive with one only"
+            only = f"{wins} vs {losses} survive with one only"
             gap = 100 * (k_ours - k_other) / n
             this_run = f"{gap:+.1f} pp ({k_ours} vs {k_other} of {n}; {only}; p = {p:.2g})"
             out.append(_claim(claim, f"{100 * ref:+.1f} pp", this_run, verdict))

@@ -80,14 +80,14 @@ def sign_test_p(wins: int, losses: int) -> float:
     return min(1.0, 2 * tail / 2**n)  # exact integers: n runs to thousands of robots
 
 
-def paired_p(a: np.ndarray, b: np.ndarray) -> float:
-    """Two-sided p-value of the exact McNemar test that paired outcomes a, b (R,) bool (robot r
-    of one method against robot r of the other, on the same random draws) differ: the sign
-    test over the pairs where exactly one succeeds."""
+def discordant(a: np.ndarray, b: np.ndarray) -> tuple[int, int]:
+    """Paired outcomes a, b (R,) bool (robot r of one method against robot r of the other, on
+    the same random draws): the robots where only a succeeds and where only b does. The sign
+    test over these two counts is the exact McNemar test."""
     a, b = np.asarray(a, dtype=bool), np.asarray(b, dtype=bool)
     if a.shape != b.shape:
         raise UsageError(f"paired outcomes need one shape, got {a.shape} and {b.shape}")
-    return sign_test_p(int((a & ~b).sum()), int((~a & b).sum()))
+    return int((a & ~b).sum()), int((~a & b).sum())
 
 
 def pack_outcomes(flags: np.ndarray) -> str:
