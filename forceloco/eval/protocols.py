@@ -159,9 +159,12 @@ def survival(method: str, ctl: Controller, s: Settings) -> dict:
     return {"rows": rows, "summary": {method: rates}, "series": {}}
 
 
-def _timeline(controller: Controller, seconds: float, s: Settings, force_at, backend=None, command=None):
+def _timeline(
+    controller: Controller, seconds: float, s: Settings, force_at, backend=None, command=None, per_robot=False
+):
     """Standing robots (or a command schedule) under a force schedule `force_at(t) -> (3,)`,
-    base frame, or a world-frame payload when it returns (vector, "world")."""
+    base frame, or a world-frame payload when it returns (vector, "world"); `per_robot` keeps
+    each robot's traces for the claims' robot-by-robot tests."""
     env = _eval_env(s.robots, s, backend=backend)
     env.set_command(np.zeros(3))
 
@@ -177,7 +180,7 @@ def _timeline(controller: Controller, seconds: float, s: Settings, force_at, bac
             env.set_force(np.asarray(f, dtype=float))
 
     return rollout.run(
-        env, controller, _steps(seconds), 1, schedule=schedule, progress=s.progress, per_robot=True
+        env, controller, _steps(seconds), 1, schedule=schedule, progress=s.progress, per_robot=per_robot
     )
 
 
@@ -195,9 +198,14 @@ def _trace_series(res: rollout.Rollout) -> dict:
     }
 
 
+def _transient_at(t: float):
+    """Fig. 9's schedule: TRANSIENT_FORCE from t = 1 s, base frame."""
+    return (TRANSIENT_FORCE if t >= 1.0 else np.zeros(3)), "base"
+
+
 def transient(method: str, ctl: Controller, s: Settings) -> dict:
     """Fig. 9: standing, a force from t = 1 s; velocity, yaw rate and estimate over time."""
-    res = _timeline(ctl, 6.0, s, lambda t: (TRANSIENT_FORCE if t >= 1.0 else np.zeros(3), "base"))
+    res = _timeline(ctl, 6.0, s, _transient_at, per_robot=True)
     entry = {"falls": int(res.fell.sum())}
     speed = np.linalg.norm(res.traces["lin_vel"][:, 0, :2], axis=1)
     entry["max_planar_speed_mps"] = float(speed.max())
@@ -267,6 +275,11 @@ def pulls(method: str, ctl: Controller, s: Settings) -> dict:
     return {"rows": rows, "summary": {method: entry}, "series": series}
 
 
+def _no_force(t: float):
+    """No external force at any time (the payload-walk's load is a welded body)."""
+    return np.zeros(3), "base"
+
+
 def _step_command(t: float) -> np.ndarray:
     """Fig. 6's schedule: stand (0–4 s), 0.5 m/s forward (4–8 s), backward (8–12 s)."""
     v = 0.0 if t < 4.0 else (0.5 if t < 8.0 else -0.5)
@@ -277,7 +290,7 @@ def payload_walk(method: str, ctl: Controller, s: Settings) -> dict:
     """Fig. 6: an 8.5 kg body welded under the torso; stand (0–4 s), step forward at 0.5 m/s
     (4–8 s), backward (8–12 s); base height and pitch."""
     backend = MujocoBatchBackend(s.robots, model=payload_model())
-    res = _timeline(ctl, 12.0, s, lambda t: (np.zeros(3), "base"), backend=backend, command=_step_command)
+    res = _timeline(ctl, 12.0, s, _no_force, backend=backend, command=_step_command, per_robot=True)
     tr = _trace_series(res)
     t = res.time
     height = np.asarray(tr["height"])
