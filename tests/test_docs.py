@@ -1,13 +1,17 @@
-"""The repository explains itself: no citation of developer-only notes, and no dead links."""
+"""The repository explains itself: no citation of developer-only notes, no dead links, and the
+README's comparison figures are the committed results."""
 
 from __future__ import annotations
 
+import json
 import re
 import shutil
 import subprocess
 from pathlib import Path
 
 import pytest
+
+from forceloco.eval import claims
 
 ROOT = Path(__file__).resolve().parent.parent
 # spelled out at run time so that this file does not match itself
@@ -91,3 +95,18 @@ def test_relative_links_resolve(doc: Path):
             elif fragment and dest.suffix == ".md" and fragment not in anchors(dest):
                 broken.append(f"{target}: no heading #{fragment} in {dest.relative_to(ROOT)}")
     assert not broken, f"broken links in {doc.relative_to(ROOT)}:\n" + "\n".join(broken)
+
+
+def test_readme_comparison_figures_match_the_committed_results():
+    """The README's comparison table and claim count are copied by hand from
+    docs/results/comparison/summary.json: a rerun of the evaluation must be copied over."""
+    summary = json.loads((ROOT / "docs/results/comparison/summary.json").read_text())
+    readme = (ROOT / "README.md").read_text(encoding="utf-8").replace("**", "")
+    holds = sum(c["verdict"] == claims.HOLDS for c in summary["claims"])
+    assert f"{holds} of the paper's {len(summary['claims'])} claims hold" in readme
+    for variant, figures in summary["variants"].items():
+        rates = figures["survival"]
+        cases = " / ".join(f"{100 * rates[c]:.1f}" for c in ("x", "y", "z"))
+        assert f"{cases} %" in readme, (variant, cases)
+        assert f"{100 * rates['mean']:.1f} %" in readme, variant
+        assert f"{figures['E_vel']:.3f} / {figures['E_ori']:.3f}" in readme, variant
