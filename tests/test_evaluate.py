@@ -117,13 +117,15 @@ def test_resume_keeps_each_methods_part_of_the_same_checkpoint_and_settings(smok
     assert [k for k in parts if after[k] != now[k]] == ["tracking/dr", "survival/ours", "survival/dr"]
 
 
-def test_each_part_records_the_machine_it_ran_on(smoke_checkpoints, tmp_path):
+def test_each_part_records_the_machine_it_ran_on_and_its_time(smoke_checkpoints, tmp_path, capsys):
     out = tmp_path / "eval"
     s = protocols.Settings(robots=1, survival_robots=1, seconds=0.2, progress=False)
     evaluate({"dr": smoke_checkpoints["dr"]}, ["survival"], s, out)
     part = out / "survival" / "dr.json"
     record = json.loads(part.read_text())
     assert record["machine"] == (machine() or "unknown CPU")
+    assert record["wall_s"] > 0  # and one line per part made, progress bar or not:
+    assert f"wrote {part} ({record['wall_s']:.0f} s)" in capsys.readouterr().err
     assert f"| {record['code']} | {record['machine']} |" in (out / "report.md").read_text()
 
     # a part from before machines were recorded is still reused, and says so
@@ -132,6 +134,7 @@ def test_each_part_records_the_machine_it_ran_on(smoke_checkpoints, tmp_path):
     stamp = part.stat().st_mtime_ns
     evaluate({"dr": smoke_checkpoints["dr"]}, ["survival"], s, out, resume=True)
     assert part.stat().st_mtime_ns == stamp
+    assert "wrote" not in capsys.readouterr().err  # kept, not made
     assert f"| {record['code']} | not recorded |" in (out / "report.md").read_text()
 
 

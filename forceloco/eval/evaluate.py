@@ -9,6 +9,7 @@ import json
 import os
 import shlex
 import sys
+import time
 from pathlib import Path
 
 from tqdm import tqdm
@@ -116,16 +117,19 @@ def evaluate(
         used = protocol.settings(settings)
         record = _reusable(path, sources[method], used, protocol.keeps) if resume else None
         if record is None:
+            started = time.perf_counter()
             part = protocol.part(method, controllers[method], settings)
             record = {
                 "source": sources[method],
                 "settings": used,
                 "code": code,
                 "machine": machine,
+                "wall_s": round(time.perf_counter() - started, 1),
                 "part": part,
             }
             path.parent.mkdir(parents=True, exist_ok=True)
             _write_json(path, record)
+            tqdm.write(f"wrote {path} ({record['wall_s']:.0f} s)", file=sys.stderr)
         parts[name].append(record["part"])
         records[method].append(record)
     results = {name: protocols.PROTOCOLS[name].join(parts[name]) for name in names}
