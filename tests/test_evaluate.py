@@ -11,7 +11,7 @@ import pytest
 from forceloco import cli
 from forceloco.eval import metrics, protocols
 from forceloco.eval.controller import Controller
-from forceloco.eval.evaluate import ORDER, evaluate, parse_checkpoints
+from forceloco.eval.evaluate import ORDER, _budget, evaluate, parse_checkpoints
 from forceloco.hardware import machine
 from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
@@ -126,16 +126,27 @@ def test_each_part_records_the_machine_it_ran_on_and_its_time(smoke_checkpoints,
     assert record["machine"] == (machine() or "unknown CPU")
     assert record["wall_s"] > 0  # and one line per part made, progress bar or not:
     assert f"wrote {part} ({record['wall_s']:.0f} s)" in capsys.readouterr().err
-    assert f"| {record['code']} | {record['machine']} |" in (out / "report.md").read_text()
+    minutes = f"{record['wall_s'] / 60:.1f} min"
+    assert f"| {record['code']} | {record['machine']} | {minutes} |" in (out / "report.md").read_text()
 
     # a part from before machines were recorded is still reused, and says so
-    del record["machine"]
+    del record["machine"], record["wall_s"]
     part.write_text(json.dumps(record))
     stamp = part.stat().st_mtime_ns
     evaluate({"dr": smoke_checkpoints["dr"]}, ["survival"], s, out, resume=True)
     assert part.stat().st_mtime_ns == stamp
     assert "wrote" not in capsys.readouterr().err  # kept, not made
-    assert f"| {record['code']} | not recorded |" in (out / "report.md").read_text()
+    assert f"| {record['code']} | not recorded | not recorded |" in (out / "report.md").read_text()
+
+
+def test_the_evaluation_time_sums_the_parts_and_says_which_were_not_timed(smoke_checkpoints):
+    path = smoke_checkpoints["dr"]
+    ckpt = checkpoint.load(path)
+    records = [{"code": "a", "machine": "m", "wall_s": 30.0}, {"code": "a", "machine": "m", "wall_s": 60.0}]
+    assert _budget(path, ckpt, records)["wall"] == "1.5 min"
+    old = {"code": "a", "machine": "m"}  # a part made before parts were timed
+    assert _budget(path, ckpt, [*records, old])["wall"] == "1.5 min (1 of 3 parts not timed)"
+    assert _budget(path, ckpt, [old])["wall"] == "not recorded"
 
 
 def test_resume_remakes_a_survival_part_without_per_robot_outcomes(smoke_checkpoints, tmp_path, capsys):

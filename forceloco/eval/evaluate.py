@@ -45,12 +45,16 @@ def _write_json(path: Path, data: dict) -> None:
 
 def _budget(given: Path, ckpt: dict, records: list[dict]) -> dict[str, str]:
     """The report's row for the checkpoint `ckpt`, given as `given`: its training budget, and
-    the code versions and CPUs of the part `records` its results came from."""
+    the code versions, CPUs and wall time of the part `records` its results came from."""
     cfg = ckpt["config"]
+    timed = [r["wall_s"] for r in records if "wall_s" in r]
+    untimed = len(records) - len(timed)
+    untimed = f" ({untimed} of {len(records)} parts not timed)" if timed and untimed else ""
     return {
         "checkpoint": str(given),
         "code": ", ".join(sorted({r["code"] for r in records})),
         "machine": ", ".join(sorted({r.get("machine", "not recorded") for r in records})),
+        "wall": f"{sum(timed) / 60:.1f} min{untimed}" if timed else "not recorded",
         "budget": f"{cfg['preset']} preset, {ckpt['iteration']} iterations, "
         f"{checkpoint.samples(ckpt) / 1e6:.1f} M samples (last run {cfg['num_envs']} envs × "
         f"{cfg['steps_per_env']} steps; paper: 4096 × 24 × 2000 = 196.6 M)",

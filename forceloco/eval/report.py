@@ -161,7 +161,7 @@ def render(
     results: dict[str, dict], budget: dict[str, dict], settings: dict, command: str, checked: list[dict]
 ) -> str:
     """The report: settings, the command that remakes it, each checkpoint's budget and the code
-    versions and CPUs its results came from, the paper's comparative claims as `checked` here
+    versions, CPUs and evaluation time its results came from, the paper's comparative claims as `checked` here
     (claims.check), then a section per protocol and the figures."""
     lines = [
         "# forceloco evaluation report",
@@ -174,10 +174,10 @@ def render(
         "",
         f"Made with `{command}` (`--resume` keeps the parts already made).",
         "",
-        "| method | checkpoint | code | machine | training budget |",
-        "|---|---|---|---|---|",
+        "| method | checkpoint | code | machine | evaluation time | training budget |",
+        "|---|---|---|---|---|---|",
         *(
-            f"| {m} | {b['checkpoint']} | {b['code']} | {b['machine']} | {b['budget']} |"
+            f"| {m} | {b['checkpoint']} | {b['code']} | {b['machine']} | {b['wall']} | {b['budget']} |"
             for m, b in budget.items()
         ),
         "",
