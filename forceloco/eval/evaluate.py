@@ -128,7 +128,7 @@ def evaluate(
                 "settings": used,
                 "code": code,
                 "machine": machine,
-                "wall_s": round(time.perf_counter() - started, 1),
+                "wall_s": round(time.perf_counter() - started, 3),
                 "part": part,
             }
             path.parent.mkdir(parents=True, exist_ok=True)
