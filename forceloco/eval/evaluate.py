@@ -48,8 +48,8 @@ def _budget(given: Path, ckpt: dict, records: list[dict]) -> dict[str, str]:
     the code versions, CPUs and wall time of the part `records` its results came from."""
     cfg = ckpt["config"]
     timed = [r["wall_s"] for r in records if "wall_s" in r]
-    untimed = len(records) - len(timed)
-    untimed = f" ({untimed} of {len(records)} parts not timed)" if timed and untimed else ""
+    missing = len(records) - len(timed)
+    untimed = f" ({missing} of {len(records)} parts not timed)" if timed and missing else ""
     return {
         "checkpoint": str(given),
         "code": ", ".join(sorted({r["code"] for r in records})),
