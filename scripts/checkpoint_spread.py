@@ -64,18 +64,25 @@ def main() -> None:
     }
     data = {"run": str(args.run), "survival_robots": args.survival_robots, "rows": rows, "spread": summary}
     (args.out / "spread.json").write_text(json.dumps(data, indent=2) + "\n")
+    text = table(rows)
+    (args.out / "spread.md").write_text(text)
+    print(text, end="")
+
+
+def table(rows: list[dict]) -> str:
+    """The rows of `spread` as a Markdown table ("–" for a variant without a force estimate)."""
     lines = [
         "| iteration | E_vel | falls | worst ±30 N RMSE (N) | survival x / y / z | mean |",
         "|---|---|---|---|---|---|",
     ]
     for r in rows:
-        s = r["survival"]
+        s, rmse = r["survival"], r["force_rmse_worst"]
+        rmse_cell = "–" if rmse is None else f"{rmse:.2f}"
         lines.append(
-            f"| {r['iteration']} | {r['E_vel']:.3f} | {r['falls']} | {r['force_rmse_worst']:.2f} | "
+            f"| {r['iteration']} | {r['E_vel']:.3f} | {r['falls']} | {rmse_cell} | "
             f"{100 * s['x']:.1f} / {100 * s['y']:.1f} / {100 * s['z']:.1f} % | {100 * s['mean']:.1f} % |"
         )
-    (args.out / "spread.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    return "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":

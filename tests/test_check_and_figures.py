@@ -175,3 +175,22 @@ def test_check_exits_1_when_a_check_fails_and_validates_json_first(smoke_run, tm
     with pytest.raises(SystemExit) as bad_path:
         cli.main(["check", str(smoke_run), "--json", str(tmp_path / "missing" / "c.json")])
     assert bad_path.value.code == 2
+
+
+def test_checkpoint_spread_tables_a_run_without_a_force_estimate(tmp_path):
+    """scripts/checkpoint_spread.py over a DR run's checkpoints: DR has no force RMSE ("–")."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    run = tmp_path / "dr"
+    train(preset_config("smoke", variant="dr", iterations=2, save_interval=1), run, progress=False)
+    script = Path(__file__).parents[1] / "scripts" / "checkpoint_spread.py"
+    args = [str(run), str(tmp_path / "spread"), "--last", "2", "--survival-robots", "2", "--robots", "2"]
+    subprocess.run([sys.executable, str(script), *args, "--seconds", "0.5"], check=True, capture_output=True)
+    data = json.loads((tmp_path / "spread" / "spread.json").read_text())
+    assert [r["iteration"] for r in data["rows"]] == [1, 2]
+    assert all(r["force_rmse_worst"] is None for r in data["rows"])
+    assert "force_rmse_worst" not in data["spread"]
+    rows = (tmp_path / "spread" / "spread.md").read_text().splitlines()[2:]
+    assert [row.split(" | ")[3] for row in rows] == ["–", "–"]

@@ -57,7 +57,8 @@ def test_evaluate_all_writes_every_file(smoke_checkpoints, tmp_path):
     assert set(ours["survival"]) == {"x", "y", "z", "mean"} and 0.0 <= ours["survival"]["mean"] <= 1.0
     assert ours["samples"] == 16 * 8 * 3 and {"E_vel", "E_ori"} <= set(dr)
     assert headline["reductions"]["vs_dr"]["E_vel"] == pytest.approx(1 - ours["E_vel"] / dr["E_vel"])
-    assert "Wilson" in report and "Down:" in report
+    assert "Wilson" in report and "Down:" in report and "+ / − sign" in report
+    assert set(ours["survival_by_sign"]) == {"x", "y", "z"}
     assert set(ours["survived_but_down"]) == {"x", "y", "z"}
     claimed = {c["claim"] for c in headline["claims"]}  # Ours against DR, from every protocol
     assert "Ours ends training with a higher reward than DR (Fig. 7)" in claimed
@@ -139,6 +140,13 @@ def test_each_part_records_the_machine_it_ran_on_and_its_time(smoke_checkpoints,
     assert f"| {record['code']} | not recorded | not recorded |" in (out / "report.md").read_text()
 
 
+def test_survival_by_force_sign_splits_the_robots_of_a_case():
+    fell = np.array([True, False, False, True, True])
+    sign = np.array([1.0, 1.0, -1.0, -1.0, -1.0])
+    assert protocols._by_sign(fell, sign) == {"+": 0.5, "-": pytest.approx(1 / 3)}
+    assert protocols._by_sign(fell[:2], sign[:2]) == {"+": 0.5, "-": None}  # no robot pulled back
+
+
 def test_the_evaluation_time_sums_the_parts_and_says_which_were_not_timed(smoke_checkpoints):
     path = smoke_checkpoints["dr"]
     ckpt = checkpoint.load(path)
@@ -165,6 +173,13 @@ def test_resume_remakes_a_survival_part_without_per_robot_outcomes(smoke_checkpo
     evaluate({"dr": smoke_checkpoints["dr"]}, ["survival"], s, out, resume=True)
     assert "survived" in json.loads(part.read_text())["part"]["summary"]["dr"]
     assert "lacks survived (made by older code): running it again" in capsys.readouterr().err
+    # each case's rate is the robots' mean over both signs
+    sign = np.random.default_rng(s.seed).choice([-1.0, 1.0], size=9).reshape(3, 3)
+    summary = json.loads(part.read_text())["part"]["summary"]["dr"]
+    for c, case in enumerate("xyz"):
+        by_sign, plus = summary["by_sign"][case], (sign[c] > 0).sum()
+        parts = [(plus, by_sign["+"]), (3 - plus, by_sign["-"])]
+        assert sum(n * rate for n, rate in parts if n) / 3 == pytest.approx(summary[case])
 
 
 class _Recording:

@@ -212,6 +212,7 @@ def comparison_summary(results: dict, samples: dict[str, int], settings: protoco
             entry["survival"] = {k: rates[k] for k in ("x", "y", "z", "mean")}
             entry["survival_ci95"] = rates.get("ci95")
             entry["survived_but_down"] = rates.get("down")  # fractions per case (rollout.DOWN_S)
+            entry["survival_by_sign"] = rates.get("by_sign")  # {case: {"+": f, "-": f}}
         if "tracking" in results:
             tracking = results["tracking"]["summary"][method]
             entry.update(E_vel=tracking["e_vel"], E_ori=tracking["e_ori"])

@@ -135,6 +135,15 @@ def _reductions(summary: dict) -> None:
                 )
 
 
+def _by_sign(fell: np.ndarray, sign: np.ndarray) -> dict[str, float | None]:
+    """Survival of the robots (R,) whose force pointed along + and along − the case's axis
+    (None where no robot drew that sign)."""
+    return {
+        key: metrics.survival_rate(fell[sign == value]) if (sign == value).any() else None
+        for key, value in (("+", 1.0), ("-", -1.0))
+    }
+
+
 def survival(method: str, ctl: Controller, s: Settings) -> dict:
     """Table IV: 80 N x, 60 N y (standing), 80 N z (resampled commands), random sign, 30 s."""
     r = s.survival_robots
@@ -154,6 +163,10 @@ def survival(method: str, ctl: Controller, s: Settings) -> dict:
     }
     # robot by robot, for the paired test: robot r meets the same draws under every method
     rates["survived"] = {axis: metrics.pack_outcomes(~res.fell[c]) for c, (axis, _) in enumerate(SURVIVAL)}
+    # +80 N x pushes the robot forward, −80 N x pulls it back: the two fail differently
+    rates["by_sign"] = {
+        axis: _by_sign(res.fell[c], sign[c * r : (c + 1) * r]) for c, (axis, _) in enumerate(SURVIVAL)
+    }
     cases = [*(axis for axis, _ in SURVIVAL), "mean"]
     rows = [_row("survival", method, axis, "survival", rates[axis], 0.0) for axis in cases]
     return {"rows": rows, "summary": {method: rates}, "series": {}}
@@ -358,7 +371,7 @@ class Protocol:
 PROTOCOLS: dict[str, Protocol] = {
     "force": Protocol(force_sweep, ("robots", "seconds")),
     "tracking": Protocol(tracking_sweep, ("robots", "seconds"), _reductions),
-    "survival": Protocol(survival, ("survival_robots", "seconds"), keeps=("survived",)),
+    "survival": Protocol(survival, ("survival_robots", "seconds"), keeps=("survived", "by_sign")),
     "transient": Protocol(transient, ("robots",), keeps=("per_robot",)),
     "payload": Protocol(payload, ("robots",)),
     "pulls": Protocol(pulls, ("robots",)),

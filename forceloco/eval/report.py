@@ -64,13 +64,28 @@ def _survival(r: dict) -> list[str]:
 
         down = s.get("down")
         down_cell = " / ".join(_pct(down[a]) for a in "xyz") if down else "–"
-        rows.append([m, cell("x"), cell("y"), cell("z"), _pct(s["mean"]), down_cell, ref])
+        signs = s.get("by_sign")
+        sign_cell = (
+            " · ".join(f"{_pct(signs[a]['+'])} / {_pct(signs[a]['-'])}" for a in "xyz") if signs else "–"
+        )
+        rows.append([m, cell("x"), cell("y"), cell("z"), _pct(s["mean"]), sign_cell, down_cell, ref])
     note = (
         f"Paper means: Ours {_pct(paper.SURVIVAL_MEAN['ours'])}, DR {_pct(paper.SURVIVAL_MEAN['dr'])}. "
-        "Brackets: 95 % Wilson intervals. Down: survived, but kept the base below "
+        "Brackets: 95 % Wilson intervals. + / − sign: the survival of the robots whose force "
+        "pointed along the base axis and against it (+x pushes forward, −x pulls back; about half "
+        "the robots each). Down: survived, but kept the base below "
         f"{rollout.DOWN_HEIGHT_M} m for over {rollout.DOWN_S:g} s (lying on its legs; counted as survived)."
     )
-    header = ["method", "80 N x", "60 N y", "80 N z", "mean", "down x / y / z", "paper x / y / z"]
+    header = [
+        "method",
+        "80 N x",
+        "60 N y",
+        "80 N z",
+        "mean",
+        "+ / − sign, x · y · z",
+        "down x / y / z",
+        "paper x / y / z",
+    ]
     return _table("Survival (Table IV)", header, rows, note)
 
 
