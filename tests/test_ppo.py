@@ -162,8 +162,9 @@ def test_actor_schedule_kl_ignores_context_steps():
     learner._store_rollout_context(storage)
     batch = storage.minibatches(1, torch.Generator().manual_seed(0))[0]
 
+    @torch.no_grad()
     def kls() -> tuple[float, float]:
-        with torch.no_grad(), ppo.precision(CFG.bf16):
+        with ppo.precision(CFG.bf16):
             mean, _ = policy.actor_mean(batch)
         mean, std = mean.float(), policy.std
         full = float(ppo.gaussian_kl(batch["mean"], std, mean, std))
