@@ -174,7 +174,7 @@ def test_resume_remakes_a_survival_part_without_per_robot_outcomes(smoke_checkpo
     assert "survived" in json.loads(part.read_text())["part"]["summary"]["dr"]
     assert "lacks survived (made by older code): running it again" in capsys.readouterr().err
     # each case's rate is the robots' mean over both signs
-    sign = np.random.default_rng(s.seed).choice([-1.0, 1.0], size=9).reshape(3, 3)
+    sign = protocols.survival_signs(s.seed, 3).reshape(3, 3)
     summary = json.loads(part.read_text())["part"]["summary"]["dr"]
     for c, case in enumerate("xyz"):
         by_sign, plus = summary["by_sign"][case], (sign[c] > 0).sum()

@@ -144,11 +144,17 @@ def _by_sign(fell: np.ndarray, sign: np.ndarray) -> dict[str, float | None]:
     }
 
 
+def survival_signs(seed: int, robots: int) -> np.ndarray:
+    """(len(SURVIVAL)·robots,) ±1: each survival robot's force sign along its case's axis, drawn
+    from the evaluation seed alone, so robot r of a case meets the same sign under every method."""
+    return np.random.default_rng(seed).choice([-1.0, 1.0], size=len(SURVIVAL) * robots)
+
+
 def survival(method: str, ctl: Controller, s: Settings) -> dict:
     """Table IV: 80 N x, 60 N y (standing), 80 N z (resampled commands), random sign, 30 s."""
     r = s.survival_robots
     env = _eval_env(len(SURVIVAL) * r, s, robots=r)
-    sign = np.random.default_rng(s.seed).choice([-1.0, 1.0], size=len(SURVIVAL) * r)
+    sign = survival_signs(s.seed, r)
     forces = np.zeros((len(SURVIVAL) * r, 3))
     for c, (axis, magnitude) in enumerate(SURVIVAL):
         forces[c * r : (c + 1) * r, AXES.index(axis)] = magnitude
