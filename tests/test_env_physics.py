@@ -104,3 +104,31 @@ def test_diverged_sim_is_reset_without_touching_others(eval_env_factory):
     assert np.isfinite(env.backend.qpos).all() and np.isfinite(reward).all()
     assert env.state.episode_step[1] == 0 and env.diverged_total == 1
     np.testing.assert_array_equal(env.backend.qpos[[0, 2]], twin.backend.qpos[[0, 2]])
+
+
+def _drift_under_push(env, yaws: np.ndarray, share_of_grip: float) -> np.ndarray:
+    """Metres each zero-action robot, yawed by `yaws` (rad) on μ = 0.3, moves in 2 s once it
+    has settled under a base-x force of `share_of_grip` · μ m g."""
+    env.reset()
+    env.set_friction(0.3)
+    qpos = env.backend.qpos.copy()
+    qpos[:, 3:7] = yaw_quat(yaws)
+    env.backend.reset(env._all, qpos, np.zeros_like(env.backend.qvel))
+    settle(env, 50, average_last=1)
+    weight = -robot_weight(env)[2]
+    env.set_force(np.array([share_of_grip * 0.3 * weight, 0.0, 0.0]))
+    settle(env, 50, average_last=1)  # the legs deflect, the base leans into the push
+    start = env.backend.qpos[:, :2].copy()
+    settle(env, 100, average_last=1)
+    return np.linalg.norm(env.backend.qpos[:, :2] - start, axis=1)
+
+
+def test_elliptic_cone_holds_a_push_below_the_grip_in_every_direction(eval_env_factory):
+    """0.8 μ m g along the robot's heading: the elliptic (Coulomb) cone holds it whatever the
+    yaw; MuJoCo's pyramidal cone holds it along the world axes but only μN/√2 at 45° to them."""
+    yaws = np.radians([0.0, 22.5, 45.0, 90.0])
+    elliptic = _drift_under_push(eval_env_factory(4, friction_cone="elliptic"), yaws, 0.8)
+    pyramidal = _drift_under_push(eval_env_factory(4), yaws, 0.8)
+    np.testing.assert_array_less(elliptic, 0.01)
+    np.testing.assert_array_less(pyramidal[[0, 3]], 0.05)
+    assert pyramidal[2] > 0.5, pyramidal  # at 45° the grip is 0.71 μ m g: it slides

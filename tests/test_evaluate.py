@@ -140,6 +140,25 @@ def test_each_part_records_the_machine_it_ran_on_and_its_time(smoke_checkpoints,
     assert f"| {record['code']} | not recorded | not recorded |" in (out / "report.md").read_text()
 
 
+def test_resume_counts_a_setting_newer_than_the_part_at_its_default(smoke_checkpoints, tmp_path):
+    """A part saved before `friction_cone` existed was made on the pyramidal cone: reused under
+    the default, remade under the elliptic cone."""
+    out = tmp_path / "eval"
+    s = protocols.Settings(robots=1, survival_robots=1, seconds=0.2, progress=False)
+    evaluate({"dr": smoke_checkpoints["dr"]}, ["survival"], s, out)
+    part = out / "survival" / "dr.json"
+    record = json.loads(part.read_text())
+    assert record["settings"]["friction_cone"] == "pyramidal"
+    del record["settings"]["friction_cone"]
+    part.write_text(json.dumps(record))
+    stamp = part.stat().st_mtime_ns
+    evaluate({"dr": smoke_checkpoints["dr"]}, ["survival"], s, out, resume=True)
+    assert part.stat().st_mtime_ns == stamp
+    elliptic = dataclasses.replace(s, friction_cone="elliptic")
+    evaluate({"dr": smoke_checkpoints["dr"]}, ["survival"], elliptic, out, resume=True)
+    assert json.loads(part.read_text())["settings"]["friction_cone"] == "elliptic"
+
+
 def test_survival_by_force_sign_splits_the_robots_of_a_case():
     fell = np.array([True, False, False, True, True])
     sign = np.array([1.0, 1.0, -1.0, -1.0, -1.0])

@@ -2,6 +2,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from forceloco.errors import UsageError
 from forceloco.robot import go1
 from forceloco.robot import model as go1_model
 
@@ -80,3 +81,10 @@ def test_standing_pd_settles_and_carries_weight(model):
     mg = model.body_subtreemass[index.base_body] * -model.opt.gravity[2]
     fz = data.cfrc_ext[index.foot_bodies, 5].sum()
     assert fz == pytest.approx(mg, rel=0.01)
+
+
+def test_physics_model_takes_the_friction_cone_by_name():
+    assert go1_model.physics_model().opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
+    assert go1_model.physics_model("elliptic").opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+    with pytest.raises(UsageError, match="unknown friction cone 'round'; choose one of pyramidal, elliptic"):
+        go1_model.physics_model("round")

@@ -146,6 +146,9 @@ class EnvConfig:
     #: physics backend: "mujoco" (CPU, mujoco.batch) or "warp" (MuJoCo Warp on `device`)
     backend: Literal["mujoco", "warp"] = "mujoco"
     device: str = "cpu"  # warp backend: "cpu" or "cuda[:i]"
+    #: friction cone of the feet-floor contacts, "pyramidal" or "elliptic" (go1.FrictionCone);
+    #: Menagerie feet are elliptic either way
+    friction_cone: go1.FrictionCone = "pyramidal"
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     commands: CommandConfig = field(default_factory=CommandConfig)
     disturbances: DisturbanceConfig = field(default_factory=DisturbanceConfig)

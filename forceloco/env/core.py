@@ -74,7 +74,7 @@ class Go1Env:
         self.backend = (
             backend
             if backend is not None
-            else make_backend(self.cfg.backend, n, self.cfg.nthread, self.cfg.device)
+            else make_backend(self.cfg.backend, n, self.cfg.nthread, self.cfg.device, self.cfg.friction_cone)
         )
         self.dt = go1.CONTROL_DT
         self.max_steps = round(self.cfg.episode_s / self.dt)

@@ -115,7 +115,7 @@ def check(
     CheckSettings for the diagnostics `true_estimates` and `friction`)."""
     true_estimates, friction, robots, seconds = s.true_estimates, s.friction, s.robots, s.seconds
     controller = Controller.load(path, true_estimates=true_estimates)
-    physics = {"backend": s.backend, "device": s.device}
+    physics = {"backend": s.backend, "device": s.device, "friction_cone": s.friction_cone}
     walk = walking(controller, robots, seconds, s.seed, friction, progress, physics)
     est = force(controller, s.force_robots, s.force_seconds, s.seed, progress, physics)
     rmse = est["force_rmse_n"]
@@ -125,6 +125,7 @@ def check(
         "variant": controller.variant,
         "true_estimates": true_estimates,
         "walking_friction": friction,
+        "friction_cone": s.friction_cone,
         "walking": walk,
         "force": est,
         "pass": {
@@ -133,7 +134,8 @@ def check(
         },
     }
     given = ", actor given the simulator's v and ξ" if true_estimates else ""
-    print(f"checkpoint {controller.source} ({controller.variant}{given})")
+    cone = "" if s.friction_cone == DEFAULTS.friction_cone else f", {s.friction_cone} friction cone"
+    print(f"checkpoint {controller.source} ({controller.variant}{given}{cone})")
     print(
         f"  walking ({robots} robots, {seconds:.0f} s, full command ranges"
         f"{'' if friction is None else f', friction {friction:g}'}): "

@@ -74,13 +74,16 @@ def _source(file: Path) -> dict[str, str]:
 def _reusable(path: Path, source: dict, settings: dict, keeps: tuple[str, ...]) -> dict | None:
     """The record saved at `path` (source, settings, code, part) if it was made from the same
     checkpoint file (by SHA-256) with the same settings and its summary has every entry in
-    `keeps`, else None (and a line saying why it runs again)."""
+    `keeps`, else None (and a line saying why it runs again). A setting that the part's code
+    did not have yet counts at its default."""
     if not path.is_file():
         return None
     saved = json.loads(path.read_text())
     same_checkpoint = saved.get("source", {}).get("sha256") == source["sha256"]
     missing = [k for k in keeps if not all(k in entry for entry in saved["part"]["summary"].values())]
-    if same_checkpoint and saved.get("settings") == settings and not missing:
+    defaults = protocols.Settings()
+    made_with = {name: getattr(defaults, name) for name in settings} | saved.get("settings", {})
+    if same_checkpoint and made_with == settings and not missing:
         return saved
     if not same_checkpoint:
         why = "was made with another checkpoint"

@@ -43,7 +43,9 @@ def _eval_env(n: int, s: Settings, backend=None, robots: int | None = None) -> G
     consecutive blocks of that many share their random streams (robot r of every condition
     draws alike: common random numbers)."""
     keys = None if robots is None else np.tile(np.arange(robots), n // robots)
-    config = dataclasses.replace(eval_config(), backend=s.backend, device=s.device)
+    config = dataclasses.replace(
+        eval_config(), backend=s.backend, device=s.device, friction_cone=s.friction_cone
+    )
     env = Go1Env(n, seed=s.seed, config=config, backend=backend, robot_keys=keys)
     if s.friction is not None:
         env.set_friction(s.friction)
@@ -344,7 +346,7 @@ def _row(protocol: str, method: str, condition: str, metric: str, value: float, 
 
 
 #: the settings every protocol's numbers depend on
-COMMON_SETTINGS = ("seed", "backend", "device", "friction")
+COMMON_SETTINGS = ("seed", "backend", "device", "friction_cone", "friction")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -6,6 +6,8 @@ calf). Every array of 12 joint values in forceloco uses it; every array of 4 fee
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 
 LEGS: tuple[str, ...] = ("FR", "FL", "RR", "RL")
@@ -51,6 +53,10 @@ TOTAL_MASS = 12.743
 PHYSICS_DT = 0.005  # s
 SUBSTEPS = 4
 CONTROL_DT = PHYSICS_DT * SUBSTEPS  # 0.02 s, 50 Hz
+#: friction cone of the feet-floor contacts (docs/physics.md#friction-cone): MuJoCo's
+#: pyramidal one holds μN along the world axes but μN/√2 at 45° to them; elliptic is
+#: Coulomb's isotropic cone
+FrictionCone = Literal["pyramidal", "elliptic"]
 
 
 def soft_joint_limits(fraction: float = 0.9) -> tuple[np.ndarray, np.ndarray]:

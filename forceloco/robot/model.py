@@ -24,6 +24,10 @@ FLOOR = "floor"
 ROBOT_COLLISION_BIT = 2
 #: contact settings: the fast training ones (docs/design.md#simulation), or the Menagerie file's own
 Contacts = Literal["training", "menagerie"]
+CONES: dict[go1.FrictionCone, int] = {
+    "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL,
+    "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC,
+}
 IMPRATIO = 100.0  # robot geoms collide with the floor only (no self-collision)
 
 
@@ -195,9 +199,14 @@ def build_spec(
 
 
 @functools.cache
-def physics_model() -> mujoco.MjModel:
-    """Compiled training model (meshes stripped); cached, do not mutate: copy it."""
-    return with_home_pose(build_spec(visual=False).compile())
+def physics_model(cone: go1.FrictionCone = "pyramidal") -> mujoco.MjModel:
+    """Compiled training model (meshes stripped) with the friction `cone` of its condim-3
+    contacts (docs/physics.md#friction-cone); cached, do not mutate: copy it."""
+    if cone not in CONES:
+        raise UsageError(f"unknown friction cone {cone!r}; choose one of {', '.join(CONES)}")
+    model = with_home_pose(build_spec(visual=False).compile())
+    model.opt.cone = CONES[cone]
+    return model
 
 
 @functools.cache

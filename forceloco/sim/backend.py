@@ -13,7 +13,8 @@ import mujoco
 import numpy as np
 
 from forceloco.errors import UsageError
-from forceloco.robot.model import ModelIndex
+from forceloco.robot.go1 import FrictionCone
+from forceloco.robot.model import ModelIndex, physics_model
 
 
 class PhysicsBackend(Protocol):
@@ -158,14 +159,18 @@ class ModelWriters:
         solref[np.ix_(ids, self._contact_geoms, [0])] = np.asarray(timeconst)[:, None, None]
 
 
-def make_backend(kind: str, num_envs: int, nthread: int = 0, device: str = "cpu") -> PhysicsBackend:
-    """The physics backend `kind` ("mujoco": CPU batch; "warp": MuJoCo Warp on `device`)."""
+def make_backend(
+    kind: str, num_envs: int, nthread: int = 0, device: str = "cpu", cone: FrictionCone = "pyramidal"
+) -> PhysicsBackend:
+    """The physics backend `kind` ("mujoco": CPU batch; "warp": MuJoCo Warp on `device`) of the
+    training model with friction `cone`."""
+    model = physics_model(cone)
     if kind == "mujoco":
         from forceloco.sim.mujoco_batch import MujocoBatchBackend
 
-        return MujocoBatchBackend(num_envs, nthread)
+        return MujocoBatchBackend(num_envs, nthread, model=model)
     if kind == "warp":
         from forceloco.sim.mujoco_warp import MujocoWarpBackend
 
-        return MujocoWarpBackend(num_envs, device)
+        return MujocoWarpBackend(num_envs, device, model=model)
     raise UsageError(f"unknown physics backend {kind!r}; choose 'mujoco' or 'warp'")
