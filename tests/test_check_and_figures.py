@@ -194,3 +194,33 @@ def test_checkpoint_spread_tables_a_run_without_a_force_estimate(tmp_path):
     assert "force_rmse_worst" not in data["spread"]
     rows = (tmp_path / "spread" / "spread.md").read_text().splitlines()[2:]
     assert [row.split(" | ")[3] for row in rows] == ["–", "–"]
+
+
+def test_push_by_yaw_bins_falls_by_heading_off_the_world_axes(smoke_run, tmp_path):
+    """scripts/push_by_yaw.py: headings fold onto 0–45° off the nearest world axis, and a short
+    run writes a bin per 9° whose robot counts add up."""
+    import importlib.util
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from forceloco.env.spatial import yaw_quat
+
+    script = Path(__file__).parents[1] / "scripts" / "push_by_yaw.py"
+    spec = importlib.util.spec_from_file_location("push_by_yaw", script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    yaws = np.radians([0.0, 30.0, 60.0, 100.0, -45.0, 180.0])
+    np.testing.assert_allclose(
+        module.off_axis_deg(yaw_quat(yaws)), [0.0, 30.0, 30.0, 10.0, 45.0, 0.0], atol=1e-9
+    )
+
+    out = tmp_path / "yaw.json"
+    args = [str(smoke_run), "--robots", "6", "--seconds", "0.4", "--onset-s", "0.2", "--json", str(out)]
+    subprocess.run(
+        [sys.executable, str(script), *args, "--friction-cone", "elliptic"], check=True, capture_output=True
+    )
+    data = json.loads(out.read_text())
+    assert data["friction_cone"] == "elliptic" and data["onset_s"] == 0.2
+    assert [b["off_axis_deg"][0] for b in data["by_off_axis_yaw"]] == [0.0, 9.0, 18.0, 27.0, 36.0]
+    assert sum(b["robots"] for b in data["by_off_axis_yaw"]) == 6

@@ -1,0 +1,137 @@
+"""Does a sustained push topple a standing robot more at some headings than at others?
+
+Robots on the evaluation env (friction 0.7, standing command) meet one constant base-frame
+force; their falls are binned by the initial yaw off the nearest world axis, because MuJoCo's
+pyramidal friction cone holds μN along the world axes but μN/√2 at 45° to them
+(docs/physics.md#friction-cone). Prints a table and writes JSON.
+
+python scripts/push_by_yaw.py checkpoints/ours --force 80 0 0 [--friction-cone elliptic] \
+    [--onset-s 1] [--friction 0.85] [--true-estimates] [--robots 512] [--seconds 15] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+import forceloco
+from forceloco.env.spatial import quat_to_rotmat
+from forceloco.eval import rollout
+from forceloco.eval.controller import Controller
+from forceloco.robot import go1
+
+BIN_DEG = 9.0  # five bins from 0° (along a world axis) to 45° (diagonal)
+
+
+def off_axis_deg(quat: np.ndarray) -> np.ndarray:
+    """(N,) degrees between each base heading (wxyz quaternions) and its nearest world axis, 0–45."""
+    rot = quat_to_rotmat(quat)
+    yaw = np.arctan2(rot[:, 1, 0], rot[:, 0, 0])
+    return np.degrees(np.abs((yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4))
+
+
+def push_by_yaw(
+    ckpt: Path,
+    force: np.ndarray,
+    robots: int,
+    seconds: float,
+    onset_s: float,
+    cone: str,
+    friction: float | None,
+    seed: int,
+    true_estimates: bool = False,
+) -> dict:
+    controller = Controller.load(ckpt, true_estimates=true_estimates)
+    env = forceloco.make_env(robots, seed=seed, mode="eval", friction_cone=cone)
+    env.reset()
+    if friction is not None:
+        env.set_friction(friction)
+    off_axis = off_axis_deg(env.backend.qpos[:, 3:7])
+    onset = round(onset_s / go1.CONTROL_DT)
+    env.set_command(np.zeros(3))
+    env.set_force(force if onset == 0 else np.zeros(3))
+
+    def switch_on(t: int, env) -> None:
+        if onset and t == onset:
+            env.set_force(force)
+
+    res = rollout.run(env, controller, round(seconds / go1.CONTROL_DT), schedule=switch_on)
+    fell, step = res.fell[0], res.fall_step[0]
+    after_onset = (step[fell] - onset) * go1.CONTROL_DT
+    bins = []
+    for low in np.arange(0.0, 45.0, BIN_DEG):
+        members = (off_axis >= low) & (off_axis < low + BIN_DEG)
+        rate = float(fell[members].mean()) if members.any() else None
+        bins.append(
+            {"off_axis_deg": [float(low), float(low + BIN_DEG)], "robots": int(members.sum()), "fell": rate}
+        )
+    return {
+        "checkpoint": str(ckpt),
+        "force_base_n": force.tolist(),
+        "friction_cone": cone,
+        "true_estimates": true_estimates,
+        "friction": 0.7 if friction is None else friction,
+        "onset_s": onset_s,
+        "seconds": seconds,
+        "seed": seed,
+        "robots": robots,
+        "fell": float(fell.mean()),
+        "fall_after_onset_s": np.percentile(after_onset, [0, 25, 50, 75, 100]).tolist()
+        if fell.any()
+        else None,
+        "by_off_axis_yaw": bins,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("checkpoint", type=Path)
+    parser.add_argument("--force", type=float, nargs=3, default=[80.0, 0.0, 0.0], help="base frame, N")
+    parser.add_argument("--robots", type=int, default=512)
+    parser.add_argument("--seconds", type=float, default=15.0)
+    parser.add_argument(
+        "--onset-s", type=float, default=0.0, help="force on from this time, s (0: from the drop)"
+    )
+    parser.add_argument("--friction-cone", choices=("pyramidal", "elliptic"), default="pyramidal")
+    parser.add_argument("--friction", type=float, default=None, help="instead of the evaluation's 0.7")
+    parser.add_argument(
+        "--true-estimates", action="store_true", help="the actor gets the simulator's v and ξ"
+    )
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", type=Path, default=None)
+    a = parser.parse_args()
+    result = push_by_yaw(
+        a.checkpoint,
+        np.array(a.force),
+        a.robots,
+        a.seconds,
+        a.onset_s,
+        a.friction_cone,
+        a.friction,
+        a.seed,
+        a.true_estimates,
+    )
+    print(
+        f"{result['checkpoint']}{' (true v, ξ)' if a.true_estimates else ''}: {a.force} N base frame "
+        f"from {a.onset_s:g} s, {a.friction_cone} cone, friction {result['friction']:g}, "
+        f"{a.robots} robots × {a.seconds:g} s: {100 * result['fell']:.1f} % fell"
+    )
+    for b in result["by_off_axis_yaw"]:
+        low, high = b["off_axis_deg"]
+        rate = "–" if b["fell"] is None else f"{100 * b['fell']:5.1f} %"
+        print(f"  yaw {low:2.0f}–{high:2.0f}° off a world axis: {b['robots']:4d} robots, {rate} fell")
+    if result["fall_after_onset_s"]:
+        print(
+            "  falls after the onset, s (min, quartiles, max):",
+            np.round(result["fall_after_onset_s"], 2).tolist(),
+        )
+    if a.json:
+        a.json.parent.mkdir(parents=True, exist_ok=True)
+        a.json.write_text(json.dumps(result, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
