@@ -24,6 +24,20 @@ from forceloco.eval.controller import Controller
 from forceloco.robot import go1
 
 BIN_DEG = 9.0  # five bins from 0° (along a world axis) to 45° (diagonal)
+SETTLED_S = 1.0  # the estimate is averaged from this long after the onset
+
+
+class Recording:
+    """A controller that keeps each step's force estimate (N, 3), base frame, N."""
+
+    def __init__(self, controller: Controller) -> None:
+        self.controller, self.estimates = controller, []
+
+    def __call__(self, obs):
+        actions, estimates = self.controller(obs)
+        if estimates is not None:
+            self.estimates.append(estimates[:, 3:].astype(float))
+        return actions, estimates
 
 
 def off_axis_deg(quat: np.ndarray) -> np.ndarray:
@@ -58,8 +72,13 @@ def push_by_yaw(
         if onset and t == onset:
             env.set_force(force)
 
-    res = rollout.run(env, controller, round(seconds / go1.CONTROL_DT), schedule=switch_on)
+    recording = Recording(controller)
+    res = rollout.run(env, recording, round(seconds / go1.CONTROL_DT), schedule=switch_on)
     fell, step = res.fell[0], res.fall_step[0]
+    settled = onset + round(SETTLED_S / go1.CONTROL_DT)
+    estimate = None  # the survivors' mean estimate once settled: what the actor believes
+    if recording.estimates and (~fell).any() and settled < len(recording.estimates):
+        estimate = np.stack(recording.estimates)[settled:, ~fell].mean(axis=(0, 1)).tolist()
     after_onset = (step[fell] - onset) * go1.CONTROL_DT
     bins = []
     for low in np.arange(0.0, 45.0, BIN_DEG):
@@ -79,6 +98,7 @@ def push_by_yaw(
         "seed": seed,
         "robots": robots,
         "fell": float(fell.mean()),
+        "survivors_estimate_n": estimate,
         "fall_after_onset_s": np.percentile(after_onset, [0, 25, 50, 75, 100]).tolist()
         if fell.any()
         else None,
@@ -123,6 +143,9 @@ def main() -> None:
         low, high = b["off_axis_deg"]
         rate = "–" if b["fell"] is None else f"{100 * b['fell']:5.1f} %"
         print(f"  yaw {low:2.0f}–{high:2.0f}° off a world axis: {b['robots']:4d} robots, {rate} fell")
+    if result["survivors_estimate_n"] is not None:
+        cells = ", ".join(f"{v:.1f}" for v in result["survivors_estimate_n"])
+        print(f"  the survivors' estimate from {SETTLED_S:g} s after the onset: ({cells}) N")
     if result["fall_after_onset_s"]:
         print(
             "  falls after the onset, s (min, quartiles, max):",
