@@ -104,12 +104,11 @@ def test_readme_comparison_figures_match_the_committed_results():
     readme = (ROOT / "README.md").read_text(encoding="utf-8").replace("**", "")
     holds = sum(c["verdict"] == claims.HOLDS for c in summary["claims"])
     assert f"{holds} of the paper's {len(summary['claims'])} claims hold" in readme
-    for variant, figures in summary["variants"].items():
-        assert f"{figures['E_vel']:.3f} / {figures['E_ori']:.3f}" in readme, variant
-    # survival, under the default cone and under the isotropic one (its own results folder)
-    elliptic = json.loads((ROOT / "docs/results/survival_elliptic/summary.json").read_text())
+    # under the default cone and under the isotropic one (its own results folder)
+    elliptic = json.loads((ROOT / "docs/results/comparison_elliptic/summary.json").read_text())
     for results in (summary, elliptic):
         for variant, figures in results["variants"].items():
+            assert f"{figures['E_vel']:.3f} / {figures['E_ori']:.3f}" in readme, variant
             rates = figures["survival"]
             cases = " / ".join(f"{100 * rates[c]:.1f}" for c in ("x", "y", "z"))
             mean = f"{100 * rates['mean']:.1f} %"
