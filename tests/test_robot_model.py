@@ -5,6 +5,7 @@ import pytest
 from forceloco.errors import UsageError
 from forceloco.robot import go1
 from forceloco.robot import model as go1_model
+from forceloco.robot.payload import payload_model
 
 
 @pytest.fixture(scope="module")
@@ -86,5 +87,6 @@ def test_standing_pd_settles_and_carries_weight(model):
 def test_physics_model_takes_the_friction_cone_by_name():
     assert go1_model.physics_model().opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
     assert go1_model.physics_model("elliptic").opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+    assert payload_model(cone="elliptic").opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC  # the Fig. 6 trial's
     with pytest.raises(UsageError, match="unknown friction cone 'round'; choose one of pyramidal, elliptic"):
         go1_model.physics_model("round")

@@ -310,7 +310,7 @@ def _step_command(t: float) -> np.ndarray:
 def payload_walk(method: str, ctl: Controller, s: Settings) -> dict:
     """Fig. 6: an 8.5 kg body welded under the torso; stand (0–4 s), step forward at 0.5 m/s
     (4–8 s), backward (8–12 s); base height and pitch."""
-    backend = MujocoBatchBackend(s.robots, model=payload_model())
+    backend = MujocoBatchBackend(s.robots, model=payload_model(cone=s.friction_cone))
     res = _timeline(ctl, 12.0, s, _no_force, backend=backend, command=_step_command, per_robot=True)
     tr = _trace_series(res)
     t = res.time

@@ -202,9 +202,13 @@ def build_spec(
 def physics_model(cone: go1.FrictionCone = "pyramidal") -> mujoco.MjModel:
     """Compiled training model (meshes stripped) with the friction `cone` of its condim-3
     contacts (docs/physics.md#friction-cone); cached, do not mutate: copy it."""
+    return with_friction_cone(with_home_pose(build_spec(visual=False).compile()), cone)
+
+
+def with_friction_cone(model: mujoco.MjModel, cone: go1.FrictionCone) -> mujoco.MjModel:
+    """Set the friction cone of every contact of `model` by name (pyramidal, elliptic)."""
     if cone not in CONES:
         raise UsageError(f"unknown friction cone {cone!r}; choose one of {', '.join(CONES)}")
-    model = with_home_pose(build_spec(visual=False).compile())
     model.opt.cone = CONES[cone]
     return model
 

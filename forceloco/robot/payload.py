@@ -4,18 +4,19 @@ from __future__ import annotations
 
 import mujoco
 
-from forceloco.robot.model import build_spec, with_home_pose
+from forceloco.robot import go1
+from forceloco.robot.model import build_spec, with_friction_cone, with_home_pose
 
 PAYLOAD_MASS = 8.5  # kg, ≈ 70 % of the robot (§IV-E)
 PAYLOAD_SIZE = (0.10, 0.06, 0.025)  # m, box half-sizes
 PAYLOAD_OFFSET = (0.0, 0.0, -0.085)  # m, below the trunk origin (trunk box half-height 0.057)
 
 
-def payload_model(mass: float = PAYLOAD_MASS) -> mujoco.MjModel:
-    """The training model plus a rigid box of `mass` kg fixed under the trunk."""
+def payload_model(mass: float = PAYLOAD_MASS, cone: go1.FrictionCone = "pyramidal") -> mujoco.MjModel:
+    """The training model with friction `cone` plus a rigid box of `mass` kg fixed under the trunk."""
     spec = build_spec(visual=False)
     add_payload(spec, mass)
-    return with_home_pose(spec.compile())
+    return with_friction_cone(with_home_pose(spec.compile()), cone)
 
 
 def add_payload(spec: mujoco.MjSpec, mass: float = PAYLOAD_MASS) -> None:
