@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 import forceloco
-from forceloco.env.spatial import quat_to_rotmat
+from forceloco.env.spatial import quat_to_rotmat, yaw
 from forceloco.eval import rollout
 from forceloco.eval.controller import Controller
 from forceloco.robot import go1
@@ -42,9 +42,8 @@ class Recording:
 
 def off_axis_deg(quat: np.ndarray) -> np.ndarray:
     """(N,) degrees between each base heading (wxyz quaternions) and its nearest world axis, 0–45."""
-    rot = quat_to_rotmat(quat)
-    yaw = np.arctan2(rot[:, 1, 0], rot[:, 0, 0])
-    return np.degrees(np.abs((yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4))
+    heading = yaw(quat_to_rotmat(quat))
+    return np.degrees(np.abs((heading + np.pi / 4) % (np.pi / 2) - np.pi / 4))
 
 
 def push_by_yaw(
@@ -92,7 +91,7 @@ def push_by_yaw(
         "force_base_n": force.tolist(),
         "friction_cone": cone,
         "true_estimates": true_estimates,
-        "friction": 0.7 if friction is None else friction,
+        "friction": float(env.backend.friction()[0]),
         "onset_s": onset_s,
         "seconds": seconds,
         "seed": seed,

@@ -10,7 +10,7 @@ from mujoco.batch import Batch, SimulationError
 
 from forceloco.errors import UsageError
 from forceloco.robot import go1
-from forceloco.robot.model import ModelIndex, model_index, physics_model
+from forceloco.robot.model import CONES, ModelIndex, model_index, physics_model
 from forceloco.sim.backend import ModelWriters, StateReadout
 
 #: Menagerie's foot contact: condim 6 with torsional and rolling friction coefficients
@@ -108,7 +108,7 @@ class MujocoBatchBackend(StateReadout, ModelWriters):
             return
         self._model_field("geom_condim")[np.ix_(ids, self.index.foot_geoms)] = MENAGERIE_FOOT_CONDIM
         self._friction[np.ix_(ids, self._contact_geoms, [1, 2])] = MENAGERIE_FOOT_FRICTION
-        self._model_field("opt.cone")[ids] = mujoco.mjtCone.mjCONE_ELLIPTIC
+        self._model_field("opt.cone")[ids] = CONES["elliptic"]
 
     def _model_field(self, name: str) -> np.ndarray:
         """Per-simulation copy of a model field, made on first use (unexpanded fields are shared;
