@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import get_args
 
 import numpy as np
 
@@ -114,7 +115,7 @@ def main() -> None:
     parser.add_argument(
         "--onset-s", type=float, default=0.0, help="force on from this time, s (0: from the drop)"
     )
-    parser.add_argument("--friction-cone", choices=("pyramidal", "elliptic"), default="pyramidal")
+    parser.add_argument("--friction-cone", choices=get_args(go1.FrictionCone), default=go1.FRICTION_CONE)
     parser.add_argument("--friction", type=float, default=None, help="instead of the evaluation's 0.7")
     parser.add_argument(
         "--true-estimates", action="store_true", help="the actor gets the simulator's v and ξ"

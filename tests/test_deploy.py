@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import onnx
 import pytest
@@ -70,6 +71,34 @@ def test_onnx_matches_pytorch(exported):
         # output (the 3200 checkpoint: 1.08e-5 on one of 768 values) and by ~1e-5 relative on
         # forces of ~80 N; a wrong export differs by orders of magnitude more
         np.testing.assert_allclose(got[name], ref, rtol=1e-5, atol=5e-5, err_msg=name)
+
+
+def test_the_training_friction_cone_travels_to_the_sim_to_sim_training_side(tmp_path, monkeypatch):
+    """A checkpoint trained on the elliptic cone exports it; the runtime's "training" sim uses it,
+    Menagerie's stays elliptic; exports without the field read as pyramidal."""
+    from forceloco.deploy import sim_to_sim as s2s
+    from forceloco.train import checkpoint
+
+    ckpt = checkpoint.load(checkpoint.resolve(SHIPPED))
+    ckpt["config"]["env"]["friction_cone"] = "elliptic"
+    checkpoint.write(tmp_path / "model.pt", ckpt)
+    module, spec = load_module(tmp_path / "model.pt")
+    assert spec["friction_cone"] == "elliptic" and load_module(SHIPPED)[1]["friction_cone"] == "pyramidal"
+    runtime = Runtime(onnx_bytes(module), spec)
+    cones = {}
+
+    def recording_sim(contacts, dt, payload_kg, **kwargs):
+        sim = SimGo1(contacts, dt, payload_kg, **kwargs)
+        cones[contacts] = sim.model.opt.cone
+        return sim
+
+    monkeypatch.setattr(s2s, "SimGo1", recording_sim)
+    s2s.sim_to_sim(runtime, 2.2, command=np.zeros(3))
+    elliptic = mujoco.mjtCone.mjCONE_ELLIPTIC
+    assert cones == {"training": elliptic, "menagerie": elliptic}
+    assert SimGo1("training", 0.005).model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
+    del spec["friction_cone"]
+    assert Runtime(onnx_bytes(module), spec).friction_cone == "pyramidal"
 
 
 def test_variants_without_estimate_export_nan_and_oracle_refuses():

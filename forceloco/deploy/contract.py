@@ -34,9 +34,11 @@ def deploy_layout(
     source: str,
     sha256: str,
     command_limits: tuple[float, float, float],
+    friction_cone: go1.FrictionCone = go1.FRICTION_CONE,
 ) -> dict[str, Any]:
     """The layout JSON of an exported model; `command_limits`: the half-ranges (v_x m/s,
-    v_y m/s, ω_z rad/s) of the commands its checkpoint was trained on."""
+    v_y m/s, ω_z rad/s) of the commands its checkpoint was trained on; `friction_cone`: the
+    cone of its training physics (the sim-to-sim check's "training" side uses it)."""
     return {
         "format": FORMAT,
         "variant": variant,
@@ -65,6 +67,7 @@ def deploy_layout(
         "torque_limit": go1.TORQUE_LIMIT.tolist(),
         "control_dt": go1.CONTROL_DT,
         "command_limits": list(command_limits),
+        "friction_cone": friction_cone,
         "leash": {"dead_zone_n": DEAD_ZONE, "gains": list(GAINS)},
     }
 

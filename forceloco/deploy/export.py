@@ -65,9 +65,9 @@ def load_module(path: Path) -> tuple[DeployModule, dict]:
     policy.load_state_dict(ckpt["model"])
     module = DeployModule(policy)
     digest = hashlib.sha256(file.read_bytes()).hexdigest()
-    commands = config_from_dict(ckpt["config"]).env.commands  # the ranges it was trained on
+    env = config_from_dict(ckpt["config"]).env  # the commands and physics it was trained on
     return module, deploy_layout(
-        policy.variant, module.estimates, str(path), digest, trained_limits(commands)
+        policy.variant, module.estimates, str(path), digest, trained_limits(env.commands), env.friction_cone
     )
 
 

@@ -117,7 +117,7 @@ def leash_trial(
         raise UsageError(
             f"leash guidance needs a force estimate; the {runtime.spec['variant']!r} model has none"
         )
-    sim = SimGo1(contacts, timestep, payload_kg)
+    sim = SimGo1(contacts, timestep, payload_kg, training_cone=runtime.friction_cone)
     leash = Leash(HandlePath(path), guidance=guidance or GuidanceConfig())
     on_tick = None
     if frames is not None:

@@ -110,6 +110,8 @@ class Runtime:
         self.spec = spec
         self.estimates = bool(spec["estimates"])
         self.command_limits = np.asarray(spec["command_limits"], dtype=float)
+        #: the friction cone of the model's training physics (exports without the field: pyramidal)
+        self.friction_cone: go1.FrictionCone = spec.get("friction_cone", "pyramidal")
         self.backend = model if callable(model) else onnx_backend(model, threads)
         self.reset()
 

@@ -32,8 +32,9 @@ def sim_to_sim(
     guidance: GuidanceConfig | None = None,
     force_base: np.ndarray | None = None,
 ) -> dict[str, dict]:
-    """The same runtime and scenario in the training physics and in Menagerie's contact
-    settings at dt 0.002 s (PD at 500 Hz); the summaries of both and their differences.
+    """The same runtime and scenario in the training physics (with the friction cone the model
+    trained on) and in Menagerie's contact settings at dt 0.002 s (PD at 500 Hz); the summaries
+    of both and their differences.
     `force_base`: a constant force (3,) N, base frame, on the trunk (with `command`)."""
     if leash is not None and force_base is not None:
         raise UsageError("--force goes with --command, not with --leash")
@@ -42,7 +43,7 @@ def sim_to_sim(
         if leash is not None:
             result = leash_trial(runtime, leash, seconds, contacts, dt, payload_kg, guidance=guidance)
         else:
-            sim = SimGo1(contacts, dt, payload_kg)
+            sim = SimGo1(contacts, dt, payload_kg, training_cone=runtime.friction_cone)
             result = simulate(runtime, sim, seconds, command=command, force_base=force_base)
         out[name] = summarize(result)
     out["gap"] = {

@@ -20,7 +20,7 @@ from forceloco.errors import UsageError
 from forceloco.interaction.guidance import Guidance, GuidanceConfig
 from forceloco.interaction.tether import HandlePath, Tether
 from forceloco.robot import go1
-from forceloco.robot.model import Contacts, build_spec, model_index, with_home_pose
+from forceloco.robot.model import Contacts, build_spec, model_index, with_friction_cone, with_home_pose
 from forceloco.robot.payload import add_payload
 
 #: reset height and tilt limit as in the env (docs/design.md#falls)
@@ -37,8 +37,10 @@ class SimGo1:
         timestep: float = 0.002,
         payload_kg: float = 0.0,
         visual: bool = False,
+        training_cone: go1.FrictionCone = go1.FRICTION_CONE,
     ):
-        """`visual`: keep the meshes (for the interactive viewer; they do not collide)."""
+        """`visual`: keep the meshes (for the interactive viewer; they do not collide);
+        `training_cone`: the friction cone of the "training" contacts (Menagerie's are elliptic)."""
         substeps = go1.CONTROL_DT / timestep
         if abs(substeps - round(substeps)) > 1e-9:
             raise UsageError(f"the physics step {timestep} s must divide the 0.02 s control step")
@@ -46,6 +48,8 @@ class SimGo1:
         if payload_kg > 0:
             add_payload(spec, payload_kg)
         self.model = with_home_pose(spec.compile())
+        if contacts == "training":
+            with_friction_cone(self.model, training_cone)
         self.data = mujoco.MjData(self.model)
         self.index = model_index(self.model)
         self.substeps = round(substeps)

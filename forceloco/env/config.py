@@ -148,7 +148,7 @@ class EnvConfig:
     device: str = "cpu"  # warp backend: "cpu" or "cuda[:i]"
     #: friction cone of the feet-floor contacts, "pyramidal" or "elliptic" (go1.FrictionCone);
     #: Menagerie feet are elliptic either way
-    friction_cone: go1.FrictionCone = "pyramidal"
+    friction_cone: go1.FrictionCone = go1.FRICTION_CONE
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     commands: CommandConfig = field(default_factory=CommandConfig)
     disturbances: DisturbanceConfig = field(default_factory=DisturbanceConfig)

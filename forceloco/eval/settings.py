@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from forceloco.config import require
-from forceloco.robot.go1 import FrictionCone
+from forceloco.robot.go1 import FRICTION_CONE, FrictionCone
 
 Backend = Literal["mujoco", "warp"]
 #: `forceloco check`'s force RMSE leaves out the first SETTLE_S seconds (the estimate settling)
@@ -46,7 +46,7 @@ class CheckSettings:
     backend: Backend = "mujoco"  # physics of the test envs (warp: MuJoCo Warp on `device`)
     device: str = "cpu"  # with backend warp: cpu or cuda
     #: friction cone of the test envs' feet-floor contacts (docs/physics.md#friction-cone)
-    friction_cone: FrictionCone = "pyramidal"
+    friction_cone: FrictionCone = FRICTION_CONE
 
     def __post_init__(self) -> None:
         _at_least_one(robots=self.robots, force_robots=self.force_robots)
@@ -73,7 +73,7 @@ class Settings:
     backend: Backend = "mujoco"
     device: str = "cpu"  # with backend warp: cpu or cuda
     #: friction cone of every protocol's feet-floor contacts (docs/physics.md#friction-cone)
-    friction_cone: FrictionCone = "pyramidal"
+    friction_cone: FrictionCone = FRICTION_CONE
     #: diagnostic: the feet-and-floor friction coefficient of every protocol instead of 0.7
     friction: float | None = None
 

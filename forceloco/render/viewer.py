@@ -114,7 +114,7 @@ def run_viewer(
         raise RenderError("the viewer needs a display: set DISPLAY or run it under xvfb-run")
     import mujoco.viewer
 
-    sim = SimGo1("training", go1.PHYSICS_DT, visual=True)
+    sim = SimGo1("training", go1.PHYSICS_DT, visual=True, training_cone=runtime.friction_cone)
     state = ViewerState(limits=np.asarray(runtime.spec["command_limits"], dtype=float))
     guidance = Guidance(GuidanceConfig(), tuple(state.limits), go1.CONTROL_DT)
     runtime.reset()

@@ -57,6 +57,8 @@ CONTROL_DT = PHYSICS_DT * SUBSTEPS  # 0.02 s, 50 Hz
 #: pyramidal one holds μN along the world axes but μN/√2 at 45° to them; elliptic is
 #: Coulomb's isotropic cone
 FrictionCone = Literal["pyramidal", "elliptic"]
+#: the cone that training, evaluation and the single-robot sim use unless told otherwise
+FRICTION_CONE: FrictionCone = "pyramidal"
 
 
 def soft_joint_limits(fraction: float = 0.9) -> tuple[np.ndarray, np.ndarray]:

@@ -199,7 +199,7 @@ def build_spec(
 
 
 @functools.cache
-def physics_model(cone: go1.FrictionCone = "pyramidal") -> mujoco.MjModel:
+def physics_model(cone: go1.FrictionCone = go1.FRICTION_CONE) -> mujoco.MjModel:
     """Compiled training model (meshes stripped) with the friction `cone` of its condim-3
     contacts (docs/physics.md#friction-cone); cached, do not mutate: copy it."""
     return with_friction_cone(with_home_pose(build_spec(visual=False).compile()), cone)

@@ -12,7 +12,7 @@ PAYLOAD_SIZE = (0.10, 0.06, 0.025)  # m, box half-sizes
 PAYLOAD_OFFSET = (0.0, 0.0, -0.085)  # m, below the trunk origin (trunk box half-height 0.057)
 
 
-def payload_model(mass: float = PAYLOAD_MASS, cone: go1.FrictionCone = "pyramidal") -> mujoco.MjModel:
+def payload_model(mass: float = PAYLOAD_MASS, cone: go1.FrictionCone = go1.FRICTION_CONE) -> mujoco.MjModel:
     """The training model with friction `cone` plus a rigid box of `mass` kg fixed under the trunk."""
     spec = build_spec(visual=False)
     add_payload(spec, mass)

@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 
 from forceloco.errors import UsageError
-from forceloco.robot.go1 import FrictionCone
+from forceloco.robot.go1 import FRICTION_CONE, FrictionCone
 from forceloco.robot.model import ModelIndex, physics_model
 
 
@@ -160,7 +160,7 @@ class ModelWriters:
 
 
 def make_backend(
-    kind: str, num_envs: int, nthread: int = 0, device: str = "cpu", cone: FrictionCone = "pyramidal"
+    kind: str, num_envs: int, nthread: int = 0, device: str = "cpu", cone: FrictionCone = FRICTION_CONE
 ) -> PhysicsBackend:
     """The physics backend `kind` ("mujoco": CPU batch; "warp": MuJoCo Warp on `device`) of the
     training model with friction `cone`."""
