@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A shipped checkpoint against the recipe's targets (docs/training.md, "Targets"):
 #   forceloco check; the Menagerie force sweep; Table IV survival with 1024 robots per case;
-#   the spread of `forceloco check` and survival over the run's last five checkpoints.
+#   the spread of `forceloco check` and survival over the run's last five checkpoints; all on
+#   the friction cone the checkpoint trained on (its env.friction_cone).
 # Each step writes its files under DEST/acceptance/ and is skipped when they exist, so a
 # rerun continues where an interrupted one stopped.
 #
@@ -18,10 +19,13 @@ CHECK_SECONDS=${CHECK_SECONDS:-30}         # … and seconds
 SWEEP_SECONDS=${SWEEP_SECONDS:-10}         # each case of the force sweep
 OUT="$DEST/acceptance"
 mkdir -p "$OUT"
-variant=$("$BIN/python" -c "import json,sys; print(json.load(open(sys.argv[1]))['variant'])" "$DEST/config.json")
+read -r variant cone < <("$BIN/python" -c 'import json, sys
+from forceloco.train.config import config_from_dict
+c = config_from_dict(json.load(open(sys.argv[1])))
+print(c.variant, c.env.friction_cone)' "$DEST/config.json")
 
 if [ ! -f "$OUT/check.json" ]; then  # check exits 1 when a bar is missed: record it, go on
-  "$BIN/forceloco" check "$DEST" --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS" \
+  "$BIN/forceloco" check "$DEST" --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS" --friction-cone "$cone" \
     --json "$OUT/check.json" --no-progress | tee "$OUT/check.txt" || true
 fi
 if [ ! -f "$OUT/sweep.json" ]; then
@@ -31,10 +35,10 @@ if [ ! -f "$OUT/sweep.json" ]; then
 fi
 if [ ! -f "$OUT/survival/summary.json" ]; then  # written last
   "$BIN/forceloco" evaluate --checkpoint "$variant=$DEST" --protocol survival \
-    --survival-robots "$SURVIVAL_ROBOTS" --out "$OUT/survival" --no-progress
+    --survival-robots "$SURVIVAL_ROBOTS" --friction-cone "$cone" --out "$OUT/survival" --no-progress
 fi
 if [ ! -f "$OUT/spread/spread.json" ]; then
   "$BIN/python" scripts/checkpoint_spread.py "$RUN" "$OUT/spread" --last 5 --survival-robots "$SPREAD_ROBOTS" \
-    --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS"
+    --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS" --friction-cone "$cone"
 fi
 echo "wrote $OUT"

@@ -1,7 +1,8 @@
 """How stable is a run's end? `forceloco check` and Table IV survival for the last K saved
 checkpoints of a run folder, written as JSON and a Markdown table beside the shipped one.
 
-python scripts/checkpoint_spread.py logs/ours_cpu_s1 checkpoints/ours/spread --last 5 [--survival-robots 1024]
+python scripts/checkpoint_spread.py logs/ours_cpu_s1 checkpoints/ours/spread --last 5 [--survival-robots 1024] \
+    [--friction-cone elliptic]
 """
 
 from __future__ import annotations
@@ -9,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import get_args
 
 import numpy as np
 
@@ -16,6 +18,7 @@ from forceloco.eval import protocols
 from forceloco.eval.check import check
 from forceloco.eval.controller import Controller
 from forceloco.eval.settings import CheckSettings
+from forceloco.robot import go1
 from forceloco.train import checkpoint
 
 
@@ -24,7 +27,9 @@ def spread(run: Path, last: int, survival_robots: int, settings: CheckSettings) 
     for path in checkpoint.all_checkpoints(run)[-last:]:
         figures = check(path, settings, progress=False)
         controller = Controller.load(path)
-        survival = protocols.Settings(survival_robots=survival_robots, progress=False)
+        survival = protocols.Settings(
+            survival_robots=survival_robots, friction_cone=settings.friction_cone, progress=False
+        )
         rates = protocols.survival(controller.variant, controller, survival)["summary"][controller.variant]
         rmse = figures["force"]["force_rmse_n"]
         rows.append(
@@ -49,9 +54,10 @@ def main() -> None:
     parser.add_argument("--survival-robots", type=int, default=1024)
     parser.add_argument("--robots", type=int, default=CheckSettings.robots, help="check: walking robots")
     parser.add_argument("--seconds", type=float, default=CheckSettings.seconds, help="check: walking s")
+    parser.add_argument("--friction-cone", choices=get_args(go1.FrictionCone), default=go1.FRICTION_CONE)
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    settings = CheckSettings(robots=args.robots, seconds=args.seconds)
+    settings = CheckSettings(robots=args.robots, seconds=args.seconds, friction_cone=args.friction_cone)
     rows = spread(args.run, args.last, args.survival_robots, settings)
     summary = {
         key: {"min": float(np.min(v)), "max": float(np.max(v))}
@@ -62,7 +68,13 @@ def main() -> None:
         )
         if v
     }
-    data = {"run": str(args.run), "survival_robots": args.survival_robots, "rows": rows, "spread": summary}
+    data = {
+        "run": str(args.run),
+        "survival_robots": args.survival_robots,
+        "friction_cone": args.friction_cone,
+        "rows": rows,
+        "spread": summary,
+    }
     (args.out / "spread.json").write_text(json.dumps(data, indent=2) + "\n")
     text = table(rows)
     (args.out / "spread.md").write_text(text)

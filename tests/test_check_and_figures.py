@@ -187,9 +187,10 @@ def test_checkpoint_spread_tables_a_run_without_a_force_estimate(tmp_path):
     train(preset_config("smoke", variant="dr", iterations=2, save_interval=1), run, progress=False)
     script = Path(__file__).parents[1] / "scripts" / "checkpoint_spread.py"
     args = [str(run), str(tmp_path / "spread"), "--last", "2", "--survival-robots", "2", "--robots", "2"]
-    subprocess.run([sys.executable, str(script), *args, "--seconds", "0.5"], check=True, capture_output=True)
+    args += ["--seconds", "0.5", "--friction-cone", "elliptic"]
+    subprocess.run([sys.executable, str(script), *args], check=True, capture_output=True)
     data = json.loads((tmp_path / "spread" / "spread.json").read_text())
-    assert [r["iteration"] for r in data["rows"]] == [1, 2]
+    assert [r["iteration"] for r in data["rows"]] == [1, 2] and data["friction_cone"] == "elliptic"
     assert all(r["force_rmse_worst"] is None for r in data["rows"])
     assert "force_rmse_worst" not in data["spread"]
     rows = (tmp_path / "spread" / "spread.md").read_text().splitlines()[2:]
