@@ -18,7 +18,9 @@ OUT=${OUT:-docs/results/comparison}
 ROBOTS=${ROBOTS:-64}            # per sweep condition (paper: 4096)
 SURVIVAL_ROBOTS=${SURVIVAL_ROBOTS:-1024}   # per survival case (the paper's count)
 EVAL_SECONDS=${EVAL_SECONDS:-30}           # sweep and survival rollouts (the paper's 30 s)
-ITERATIONS=$("$BIN/python" -c "import sys; from forceloco.train.config import preset_config; print(preset_config(sys.argv[1]).iterations)" "$PRESET")
+# the recipe's final iteration and friction cone: the four are evaluated on the physics they trained on
+read -r ITERATIONS CONE < <("$BIN/python" -c "import sys; from forceloco.train.config import preset_config
+c = preset_config(sys.argv[1]); print(c.iterations, c.env.friction_cone)" "$PRESET")
 
 at_final() {  # is folder $1's checkpoint (a shipped model.pt, or a run's newest) at the final iteration?
   "$BIN/python" - "$1" "$ITERATIONS" <<'PY'
@@ -70,7 +72,7 @@ main() {  # the whole run in one function: bash parses it before it starts, so a
     --checkpoint ours="$CKPTS/ours" --checkpoint dr="$CKPTS/dr" \
     --checkpoint ia="$CKPTS/ia" --checkpoint oracle="$CKPTS/oracle" \
     --protocol all --robots "$ROBOTS" --survival-robots "$SURVIVAL_ROBOTS" \
-    --seconds "$EVAL_SECONDS" --out "$OUT" --resume --no-progress
+    --seconds "$EVAL_SECONDS" --friction-cone "$CONE" --out "$OUT" --resume --no-progress
   echo "wrote $OUT/report.md and summary.json"
 }
 
