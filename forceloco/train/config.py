@@ -20,7 +20,7 @@ class TrainConfig:
 
     #: ours (estimator), dr (current observation only), ia (VAE latent), oracle (true v, ξ)
     variant: Variant = "ours"
-    #: where the other defaults come from: smoke (CI-sized), cpu (the two-core recipe, ≈ 3.5 h),
+    #: where the other defaults come from: smoke (CI-sized), cpu (the two-core recipe, 3.5–7.5 h),
     #: paper (4096 envs × 24 steps × 2000 iterations, §IV-A)
     preset: Preset = "paper"
     num_envs: int = 4096  # parallel environments
@@ -49,10 +49,10 @@ class TrainConfig:
 PRESETS: dict[str, dict[str, Any]] = {
     # CI-sized: seconds on two cores
     "smoke": {"num_envs": 16, "steps_per_env": 8, "iterations": 3, "save_interval": 2},
-    # the two-core recipe (docs/training.md, "The cpu recipe"): 1024 envs, about 3.3 h on two
-    # cores; command reversals and physics randomization for robustness, the context encoder
-    # at 0.3 × the scheduled learning rate, scheduled on the actor's KL (docs/training.md,
-    # "Learning rate")
+    # the two-core recipe (docs/training.md, "The cpu recipe"): 1024 envs, 3.5–7.5 h on two
+    # cores by CPU and friction cone; command reversals and physics randomization for
+    # robustness, the context encoder at 0.3 × the scheduled learning rate, scheduled on the
+    # actor's KL (docs/training.md, "Learning rate")
     "cpu": {
         "num_envs": 1024,
         "iterations": 3600,
