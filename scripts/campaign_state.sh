@@ -4,7 +4,8 @@
 # metrics.csv and sessions.csv) from $LOGS into $STATE, to be committed; `restore` puts them
 # back into $LOGS where the run folder there is missing or older, so that
 # `scripts/reproduce.sh` resumes it bit for bit. A run that is finished and shipped to
-# $CKPTS/<variant>/ needs neither: `save` skips it and removes its folder from $STATE.
+# $CKPTS/<variant>/ (the shipped config.json is the run's) needs neither: `save` skips it and
+# removes its folder from $STATE; a finished pilot beside another shipped checkpoint is kept.
 #   bash scripts/campaign_state.sh save|restore
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,9 +22,16 @@ newest() {  # the highest-numbered model_<iter>.pt[.gz] in folder $1, or nothing
 
 iteration() { basename "$1" | sed -E 's/model_([0-9]+)\.pt.*/\1/'; }
 
-variant_and_final() {  # "<variant> <final iteration>" from run folder $1's config.json
-  "$BIN/python" -c 'import json, sys; c = json.load(open(sys.argv[1])); print(c["variant"], c["iterations"])' \
-    "$1/config.json"
+variant_and_final() {  # "<variant> <final iteration> <shipped: yes|no>" from run folder $1's
+  # config.json; shipped: $CKPTS/<variant>/config.json holds the same config
+  "$BIN/python" - "$1/config.json" "$CKPTS" <<'PY'
+import json, sys
+from pathlib import Path
+config = json.loads(Path(sys.argv[1]).read_text())
+shipped = Path(sys.argv[2]) / config["variant"] / "config.json"
+same = shipped.is_file() and json.loads(shipped.read_text()) == config
+print(config["variant"], config["iterations"], "yes" if same else "no")
+PY
 }
 
 case "${1:-}" in
@@ -31,8 +39,8 @@ case "${1:-}" in
     for run in "$LOGS"/*/; do
       run=${run%/}; name=$(basename "$run"); ckpt=$(newest "$run")
       [ -n "$ckpt" ] && [ -f "$run/config.json" ] || continue
-      out="$STATE/$name"; read -r variant final < <(variant_and_final "$run")
-      if [ "$(iteration "$ckpt")" -ge "$final" ] && [ -f "$CKPTS/$variant/model.pt" ]; then
+      out="$STATE/$name"; read -r variant final shipped < <(variant_and_final "$run")
+      if [ "$(iteration "$ckpt")" -ge "$final" ] && [ "$shipped" = yes ] && [ -f "$CKPTS/$variant/model.pt" ]; then
         echo "$name: finished and shipped to $CKPTS/$variant, not saved"
         [ ! -d "$out" ] || { rm -rf "$out"; echo "$name: removed $out"; }
         continue

@@ -56,7 +56,7 @@ def test_save_keeps_the_newest_checkpoint_and_restore_puts_it_back_byte_for_byte
     assert [p.name for p in (state / "dr_cpu_s7").glob("model_*")] == ["model_125.pt.gz"]
 
 
-def test_a_finished_and_shipped_run_is_not_saved_and_its_old_state_goes(tmp_path):
+def test_a_finished_run_shipped_is_not_saved_and_its_old_state_goes_a_pilot_is_kept(tmp_path):
     logs, state, ckpts = tmp_path / "logs", tmp_path / "state", tmp_path / "checkpoints"
     run = logs / "dr_cpu_s7"
     run.mkdir(parents=True)
@@ -68,7 +68,11 @@ def test_a_finished_and_shipped_run_is_not_saved_and_its_old_state_goes(tmp_path
     (run / "model_200.pt").write_bytes(b"final")  # finished, not yet shipped: still carried
     assert "saved iteration 200" in campaign_state("save", logs, state, ckpts)
     (ckpts / "dr").mkdir(parents=True)
-    (ckpts / "dr" / "model.pt").write_bytes(b"slim")  # reproduce.sh shipped it
+    (ckpts / "dr" / "model.pt").write_bytes(b"slim")
+    (ckpts / "dr" / "config.json").write_text('{"variant": "dr", "iterations": 200, "seed": 1}')
+    # another run is shipped (a finished pilot beside it): still carried
+    assert "already holds iteration 200" in campaign_state("save", logs, state, ckpts)
+    (ckpts / "dr" / "config.json").write_text(CONFIG)  # reproduce.sh shipped this run
     out = campaign_state("save", logs, state, ckpts)
     assert f"finished and shipped to {ckpts / 'dr'}, not saved" in out
     assert f"removed {state / 'dr_cpu_s7'}" in out
