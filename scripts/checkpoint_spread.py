@@ -1,8 +1,8 @@
 """How stable is a run's end? `forceloco check` and Table IV survival for the last K saved
 checkpoints of a run folder, written as JSON and a Markdown table beside the shipped one.
 
-python scripts/checkpoint_spread.py logs/ours_cpu_s1 checkpoints/ours/spread --last 5 [--survival-robots 1024] \
-    [--friction-cone elliptic]
+python scripts/checkpoint_spread.py logs/ours_cpu_s1 checkpoints/ours/spread --last 5 \
+    [--survival-robots 1024] [--friction-cone elliptic]
 """
 
 from __future__ import annotations
