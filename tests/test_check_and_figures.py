@@ -225,3 +225,30 @@ def test_push_by_yaw_bins_falls_by_heading_off_the_world_axes(smoke_run, tmp_pat
     assert data["friction_cone"] == "elliptic" and data["onset_s"] == 0.2
     assert [b["off_axis_deg"][0] for b in data["by_off_axis_yaw"]] == [0.0, 9.0, 18.0, 27.0, 36.0]
     assert sum(b["robots"] for b in data["by_off_axis_yaw"]) == 6
+
+
+def test_falls_by_command_times_falls_from_the_last_command_change(smoke_run, tmp_path):
+    """scripts/falls_by_command.py: the last change of a command series is found by hand, and a
+    short walking run under a push writes its summary."""
+    import importlib.util
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).parents[1] / "scripts" / "falls_by_command.py"
+    spec = importlib.util.spec_from_file_location("falls_by_command", script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    commands = np.zeros((6, 3))
+    commands[2:, 0] = 1.0  # changes at step 2 …
+    commands[4:, 2] = -0.5  # … and at step 4
+    assert [module.last_change(commands, t) for t in range(6)] == [0, 0, 2, 2, 4, 4]
+    assert module.last_change(np.zeros((3, 3)), 2) == 0
+
+    out = tmp_path / "falls.json"
+    args = [str(smoke_run), "--robots", "4", "--seconds", "2.1", "--force", "0", "0", "60"]
+    args += ["--json", str(out)]  # 2.1 s: the estimate is averaged from 2 s
+    subprocess.run([sys.executable, str(script), *args], check=True, capture_output=True)
+    data = json.loads(out.read_text())
+    assert data["robots"] == 4 and data["force_base_n"] == [0.0, 0.0, 60.0]
+    assert 0.0 <= data["fell"] <= 1.0 and len(data["mean_estimate_n"]) == 3

@@ -1,0 +1,134 @@
+"""When do walking robots fall under a sustained push: how long after a command change?
+
+Robots on the evaluation env (friction 0.7, commands resampled every 5 s as in Table IV's z
+case) meet one constant base-frame force for the whole rollout; each robot's first fall is
+timed from the last change of its velocity command before it, with the size of that change
+and the base tilt just before the fall (an overturn ends the episode at 60°); beside them
+the robots' mean force estimate. Prints a summary and writes JSON.
+
+python scripts/falls_by_command.py checkpoints/ours --force 0 0 80 [--friction-cone elliptic] \
+    [--true-estimates] [--robots 256] [--seconds 30] [--seed 0] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import get_args
+
+import numpy as np
+
+import forceloco
+from forceloco.env import layout
+from forceloco.eval import rollout
+from forceloco.eval.controller import Controller
+from forceloco.robot import go1
+
+NEAR_CHANGE_S = 1.5  # a fall this soon after a command change counts as following it
+SETTLED_S = 2.0  # the robot-mean estimate is averaged from this time on
+
+
+class Recorder:
+    """A rollout schedule that keeps each step's commands (T, N, 3: v_x, v_y m/s, ω_z rad/s)
+    and projected-gravity z (T, N) before the step."""
+
+    def __init__(self) -> None:
+        self.commands, self.gravity_z = [], []
+
+    def __call__(self, t: int, env) -> None:
+        critic = env.observation["critic"]
+        self.commands.append(critic[:, layout.CRITIC.slice("command")].astype(float))
+        self.gravity_z.append(critic[:, layout.CRITIC.slice("gravity")][:, 2].astype(float))
+
+
+def last_change(commands: np.ndarray, step: int) -> int:
+    """The step (0 if none) at which the command series (T, 3) of one robot last changed at or
+    before `step`."""
+    changed = np.flatnonzero(np.any(np.diff(commands[: step + 1], axis=0) != 0.0, axis=1))
+    return int(changed[-1] + 1) if len(changed) else 0
+
+
+def quartiles(values: np.ndarray) -> list[float] | None:
+    return np.percentile(values, [0, 25, 50, 75, 100]).tolist() if len(values) else None
+
+
+def falls_by_command(
+    ckpt: Path, force: np.ndarray, robots: int, seconds: float, cone: str, seed: int, true_estimates: bool
+) -> dict:
+    controller = Controller.load(ckpt, true_estimates=true_estimates)
+    env = forceloco.make_env(robots, seed=seed, mode="eval", friction_cone=cone)
+    env.reset()
+    env.set_force(force)
+    recorder = Recorder()
+    res = rollout.run(env, controller, round(seconds / go1.CONTROL_DT), schedule=recorder)
+    commands, gravity_z = np.stack(recorder.commands), np.stack(recorder.gravity_z)
+    fell, step = res.fell[0], res.fall_step[0]
+    since, jump, tilt = [], [], []
+    for robot in np.flatnonzero(fell):
+        t = step[robot]
+        change = last_change(commands[:, robot], t)
+        since.append((t - change) * go1.CONTROL_DT)
+        jump.append(np.linalg.norm(commands[change, robot, :2] - commands[max(change - 1, 0), robot, :2]))
+        tilt.append(np.degrees(np.arccos(np.clip(-gravity_z[t, robot], -1.0, 1.0))))
+    since, jump = np.array(since), np.array(jump)
+    near = since < NEAR_CHANGE_S
+    estimate = res.traces["estimate"][round(SETTLED_S / go1.CONTROL_DT) :, 0]
+    return {
+        "checkpoint": str(ckpt),
+        "force_base_n": force.tolist(),
+        "friction_cone": cone,
+        "true_estimates": true_estimates,
+        "seconds": seconds,
+        "seed": seed,
+        "robots": robots,
+        "fell": float(fell.mean()),
+        "fall_time_s": quartiles(step[fell] * go1.CONTROL_DT),
+        "since_command_change_s": quartiles(since),
+        "near_change_share": float(near.mean()) if fell.any() else None,
+        "near_change_planar_jump_mps": float(jump[near].mean()) if near.any() else None,
+        "tilt_before_fall_deg": quartiles(np.array(tilt)),
+        # what the estimator reads the push as (None for a variant without one)
+        "mean_estimate_n": None if np.isnan(estimate).all() else estimate.mean(axis=0).tolist(),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("checkpoint", type=Path)
+    parser.add_argument("--force", type=float, nargs=3, default=[0.0, 0.0, 80.0], help="base frame, N")
+    parser.add_argument("--robots", type=int, default=256)
+    parser.add_argument("--seconds", type=float, default=30.0)
+    parser.add_argument("--friction-cone", choices=get_args(go1.FrictionCone), default=go1.FRICTION_CONE)
+    parser.add_argument(
+        "--true-estimates", action="store_true", help="the actor gets the simulator's v and ξ"
+    )
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", type=Path, default=None)
+    a = parser.parse_args()
+    r = falls_by_command(
+        a.checkpoint, np.array(a.force), a.robots, a.seconds, a.friction_cone, a.seed, a.true_estimates
+    )
+    print(
+        f"{r['checkpoint']}{' (true v, ξ)' if a.true_estimates else ''}: {a.force} N base frame, walking, "
+        f"{a.friction_cone} cone, {a.robots} robots × {a.seconds:g} s: {100 * r['fell']:.1f} % fell"
+    )
+    if r["fall_time_s"]:
+        print("  fall time, s (min, quartiles, max):", np.round(r["fall_time_s"], 2).tolist())
+        print("  since the last command change, s:", np.round(r["since_command_change_s"], 2).tolist())
+        jump = r["near_change_planar_jump_mps"]
+        print(
+            f"  {100 * r['near_change_share']:.0f} % within {NEAR_CHANGE_S:g} s of a change"
+            + ("" if jump is None else f" (mean planar command jump {jump:.2f} m/s)")
+        )
+        print("  base tilt just before the fall, °:", np.round(r["tilt_before_fall_deg"], 1).tolist())
+    if r["mean_estimate_n"] is not None:
+        cells = ", ".join(f"{v:.1f}" for v in r["mean_estimate_n"])
+        print(f"  the robots' mean force estimate from {SETTLED_S:g} s: ({cells}) N")
+    if a.json:
+        a.json.parent.mkdir(parents=True, exist_ok=True)
+        a.json.write_text(json.dumps(r, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
