@@ -35,16 +35,15 @@ sys.exit(0 if final else 1)
 PY
 }
 
-same_recipe() {  # does run folder $1 hold its preset as the code has it now?
+drift() {  # the flags in which folder $1's config.json (a run's or a shipped one's) differs
+  # from its preset as the code has it now, comma-separated; exits 1 when there are any
   "$BIN/python" - "$1" <<'PY'
 import json, sys
 from pathlib import Path
 from forceloco.train.config import config_from_dict, preset_drift
-run = Path(sys.argv[1])
-drift = preset_drift(config_from_dict(json.loads((run / "config.json").read_text())))
-if drift:
-    sys.exit(f"{run} was trained with another recipe (not as its preset has them now: "
-             f"{', '.join(drift)}); move it aside or set LOGS to another folder")
+flags = preset_drift(config_from_dict(json.loads((Path(sys.argv[1]) / "config.json").read_text())))
+print(", ".join(flags))
+sys.exit(1 if flags else 0)
 PY
 }
 
@@ -55,11 +54,18 @@ main() {  # the whole run in one function: bash parses it before it starts, so a
     run="$LOGS/$name"
     command="forceloco train --variant $variant --preset $PRESET --seed $SEED --run-name $name"
     if at_final "$CKPTS/$variant"; then
-      echo "$variant: $CKPTS/$variant is the final checkpoint ($ITERATIONS iterations), skipped"
-      continue
+      if flags=$(drift "$CKPTS/$variant"); then
+        echo "$variant: $CKPTS/$variant is the final checkpoint ($ITERATIONS iterations), skipped"
+        continue
+      fi  # shipped from an earlier recipe: the campaign trains it again
+      echo "$variant: $CKPTS/$variant was trained with an earlier recipe ($flags): training it again"
     fi
     if compgen -G "$run/model_*.pt" > /dev/null; then
-      same_recipe "$run"
+      if ! flags=$(drift "$run"); then
+        echo "$run was trained with another recipe (not as its preset has them now: $flags);" \
+          "move it aside or set LOGS to another folder" >&2
+        exit 1
+      fi
       at_final "$run" || "$BIN/forceloco" train --resume "$run" --no-progress
     else
       "$BIN/forceloco" train --variant "$variant" --preset "$PRESET" --seed "$SEED" --run-name "$name" \

@@ -94,6 +94,16 @@ def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
     assert metrics.read_text() == rows
     assert checkpoint.load(tmp_path / "checkpoints" / "dr" / "model.pt")["iteration"] == 3
 
+    # A shipped checkpoint of an earlier recipe is not the final one: its run is shipped again.
+    shipped_cfg = tmp_path / "checkpoints" / "oracle" / "config.json"
+    run_cfg = (tmp_path / "logs" / "oracle_smoke_s7" / "config.json").read_text()
+    old = json.loads(shipped_cfg.read_text())
+    shipped_cfg.write_text(json.dumps({**old, "num_envs": old["num_envs"] * 2}))
+    earlier = reproduce(tmp_path)
+    assert earlier.returncode == 0, earlier.stderr[-3000:]
+    assert "oracle: " in earlier.stdout and "earlier recipe (--num-envs): training it again" in earlier.stdout
+    assert json.loads(shipped_cfg.read_text()) == json.loads(run_cfg)
+
     # A run folder of another recipe is refused, naming the fields that differ.
     (tmp_path / "checkpoints" / "ia" / "model.pt").unlink()
     cfg_path = tmp_path / "logs" / "ia_smoke_s7" / "config.json"
