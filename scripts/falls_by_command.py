@@ -12,10 +12,9 @@ python scripts/falls_by_command.py checkpoints/ours --force 0 0 80 [--friction-c
 
 from __future__ import annotations
 
-import argparse
 import json
+import sys
 from pathlib import Path
-from typing import get_args
 
 import numpy as np
 
@@ -24,6 +23,9 @@ from forceloco.env import layout
 from forceloco.eval import rollout
 from forceloco.eval.controller import Controller
 from forceloco.robot import go1
+
+sys.path.insert(0, str(Path(__file__).parent))  # the sustained-push options are push_by_yaw.py's
+from push_by_yaw import push_parser, quartiles
 
 NEAR_CHANGE_S = 1.5  # a fall this soon after a command change counts as following it
 SETTLED_S = 2.0  # the robot-mean estimate is averaged from this time on
@@ -47,10 +49,6 @@ def last_change(commands: np.ndarray, step: int) -> int:
     before `step`."""
     changed = np.flatnonzero(np.any(np.diff(commands[: step + 1], axis=0) != 0.0, axis=1))
     return int(changed[-1] + 1) if len(changed) else 0
-
-
-def quartiles(values: np.ndarray) -> list[float] | None:
-    return np.percentile(values, [0, 25, 50, 75, 100]).tolist() if len(values) else None
 
 
 def falls_by_command(
@@ -94,18 +92,7 @@ def falls_by_command(
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("checkpoint", type=Path)
-    parser.add_argument("--force", type=float, nargs=3, default=[0.0, 0.0, 80.0], help="base frame, N")
-    parser.add_argument("--robots", type=int, default=256)
-    parser.add_argument("--seconds", type=float, default=30.0)
-    parser.add_argument("--friction-cone", choices=get_args(go1.FrictionCone), default=go1.FRICTION_CONE)
-    parser.add_argument(
-        "--true-estimates", action="store_true", help="the actor gets the simulator's v and ξ"
-    )
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--json", type=Path, default=None)
-    a = parser.parse_args()
+    a = push_parser(__doc__, force=[0.0, 0.0, 80.0], robots=256, seconds=30.0).parse_args()
     r = falls_by_command(
         a.checkpoint, np.array(a.force), a.robots, a.seconds, a.friction_cone, a.seed, a.true_estimates
     )

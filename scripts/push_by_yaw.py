@@ -41,6 +41,28 @@ class Recording:
         return actions, estimates
 
 
+def quartiles(values: np.ndarray) -> list[float] | None:
+    """Min, quartiles and max of `values`; None when empty."""
+    return np.percentile(values, [0, 25, 50, 75, 100]).tolist() if len(values) else None
+
+
+def push_parser(doc: str, force: list[float], robots: int, seconds: float) -> argparse.ArgumentParser:
+    """The options every sustained-push diagnostic shares (this script's and
+    falls_by_command.py's), with their defaults: force (base frame, N), robots, seconds."""
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("checkpoint", type=Path)
+    parser.add_argument("--force", type=float, nargs=3, default=force, help="base frame, N")
+    parser.add_argument("--robots", type=int, default=robots)
+    parser.add_argument("--seconds", type=float, default=seconds)
+    parser.add_argument("--friction-cone", choices=get_args(go1.FrictionCone), default=go1.FRICTION_CONE)
+    parser.add_argument(
+        "--true-estimates", action="store_true", help="the actor gets the simulator's v and ξ"
+    )
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", type=Path, default=None)
+    return parser
+
+
 def off_axis_deg(quat: np.ndarray) -> np.ndarray:
     """(N,) degrees between each base heading (wxyz quaternions) and its nearest world axis, 0–45."""
     heading = yaw(quat_to_rotmat(quat))
@@ -99,29 +121,17 @@ def push_by_yaw(
         "robots": robots,
         "fell": float(fell.mean()),
         "survivors_estimate_n": estimate,
-        "fall_after_onset_s": np.percentile(after_onset, [0, 25, 50, 75, 100]).tolist()
-        if fell.any()
-        else None,
+        "fall_after_onset_s": quartiles(after_onset),
         "by_off_axis_yaw": bins,
     }
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("checkpoint", type=Path)
-    parser.add_argument("--force", type=float, nargs=3, default=[80.0, 0.0, 0.0], help="base frame, N")
-    parser.add_argument("--robots", type=int, default=512)
-    parser.add_argument("--seconds", type=float, default=15.0)
+    parser = push_parser(__doc__, force=[80.0, 0.0, 0.0], robots=512, seconds=15.0)
     parser.add_argument(
         "--onset-s", type=float, default=0.0, help="force on from this time, s (0: from the drop)"
     )
-    parser.add_argument("--friction-cone", choices=get_args(go1.FrictionCone), default=go1.FRICTION_CONE)
     parser.add_argument("--friction", type=float, default=None, help="instead of the evaluation's 0.7")
-    parser.add_argument(
-        "--true-estimates", action="store_true", help="the actor gets the simulator's v and ξ"
-    )
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--json", type=Path, default=None)
     a = parser.parse_args()
     result = push_by_yaw(
         a.checkpoint,
