@@ -54,6 +54,17 @@ def session_lines(sessions: list[dict[str, str]]) -> list[str]:
     return lines
 
 
+def average_lines(ckpt: dict) -> list[str]:
+    """The model card's line on the acting weights: the final ones, or a weight average."""
+    average = ckpt.get("average")
+    if not average or not average["count"]:
+        return ["- acting weights: those after the last iteration"]
+    return [
+        f"- acting weights: the mean of {average['count']} weight sets, after iterations "
+        f"{average['first']}–{average['last']} (docs/training.md#weight-averaging)"
+    ]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path)
@@ -86,6 +97,7 @@ def main() -> None:
         f"- iterations: {ckpt['iteration']} ({envs}) × {cfg['steps_per_env']} steps = {samples:,} samples",
         f"- training time on {args.machine}: {time_spent(seconds)}",
         *session_lines(read_sessions(args.run)),
+        *average_lines(ckpt),
         f"- final logged episode return {stats['episode/return'][-1]:.2f}, "
         f"curriculum scale {stats['curriculum/scale'][-1]:.2f}",
         "- files: `model.pt` (slim: networks and normalizers, no optimizer state), `config.json`, "

@@ -70,6 +70,10 @@ def test_sigterm_checkpoints_at_the_iteration_boundary_and_resume_continues(tmp_
         "--log-root",
         str(root),
         "--no-progress",
+        "--freeze-normalizers-after",
+        "1",
+        "--average-from",
+        "1",
     ]
     proc = subprocess.Popen(
         cmd, stderr=subprocess.PIPE, text=True, env={**os.environ, "OMP_NUM_THREADS": "1"}
@@ -85,6 +89,7 @@ def test_sigterm_checkpoints_at_the_iteration_boundary_and_resume_continues(tmp_
     last = checkpoint.load(root / "sig")
     rows = read_csv(metrics)
     assert last["iteration"] == rows["iteration"][-1] >= 3  # nothing since the checkpoint is lost
+    assert last["average"]["count"] == last["iteration"] // 2  # the scheduled checkpoints only
     resume(root / "sig", iterations=last["iteration"] + 1, progress=False)
     assert read_csv(metrics)["iteration"] == [float(i) for i in range(1, last["iteration"] + 2)]
 
@@ -117,9 +122,11 @@ def test_meaningless_iterations_and_escaping_names_are_refused(smoke_run, tmp_pa
 
 
 def test_a_resumed_run_repeats_the_uninterrupted_one_bit_for_bit(tmp_path):
-    cfg = preset_config("smoke", iterations=6, save_interval=3)
+    averaging = {"freeze_normalizers_after": 2 * 16 * 8, "average_from": 2}  # the weight average too
+    cfg = preset_config("smoke", iterations=6, save_interval=3, **averaging)
     train(cfg, tmp_path / "whole", progress=False)
-    train(preset_config("smoke", iterations=3, save_interval=3), tmp_path / "cut", progress=False)
+    cut_cfg = preset_config("smoke", iterations=3, save_interval=3, **averaging)
+    train(cut_cfg, tmp_path / "cut", progress=False)
     resume(tmp_path / "cut", iterations=6, progress=False)
     whole, cut = read_csv(tmp_path / "whole" / "metrics.csv"), read_csv(tmp_path / "cut" / "metrics.csv")
     measured = [k for k in whole if not k.startswith("perf/")]
@@ -129,6 +136,9 @@ def test_a_resumed_run_repeats_the_uninterrupted_one_bit_for_bit(tmp_path):
     a, b = checkpoint.load(tmp_path / "whole"), checkpoint.load(tmp_path / "cut")
     for name, value in a["model"].items():
         assert (value == b["model"][name]).all(), name
+    assert a["average"]["count"] == b["average"]["count"] == 2  # checkpoints 3 and 6
+    for name, value in a["average"]["weights"].items():
+        assert (value == b["average"]["weights"][name]).all(), name
     # each (re)start recorded where it began, with what code and machine
     sessions = read_sessions(tmp_path / "cut")
     assert [r["iteration"] for r in sessions] == ["0", "3"]

@@ -22,6 +22,7 @@ from forceloco.errors import UsageError
 from forceloco.interaction.leash import trained_limits
 from forceloco.nets.actor_critic import ActorCritic
 from forceloco.train import checkpoint
+from forceloco.train.average import policy_weights
 from forceloco.train.config import config_from_dict
 
 OPSET = 17
@@ -62,7 +63,7 @@ def load_module(path: Path) -> tuple[DeployModule, dict]:
     file = checkpoint.resolve(Path(path))
     ckpt = checkpoint.load(file)
     policy = ActorCritic(ckpt["variant"])
-    policy.load_state_dict(ckpt["model"])
+    policy.load_state_dict(policy_weights(ckpt))
     module = DeployModule(policy)
     digest = hashlib.sha256(file.read_bytes()).hexdigest()
     env = config_from_dict(ckpt["config"]).env  # the commands and physics it was trained on

@@ -9,6 +9,7 @@ import torch
 
 from forceloco.nets.actor_critic import ActorCritic
 from forceloco.train import checkpoint
+from forceloco.train.average import policy_weights
 
 
 class Controller:
@@ -30,7 +31,7 @@ class Controller:
     def from_checkpoint(cls, ckpt: dict, source: str = "", true_estimates: bool = False) -> Controller:
         """A controller from a loaded (checked) checkpoint dict."""
         policy = ActorCritic(ckpt["variant"])
-        policy.load_state_dict(ckpt["model"])
+        policy.load_state_dict(policy_weights(ckpt))
         return cls(policy, source=source, true_estimates=true_estimates)
 
     @torch.no_grad()

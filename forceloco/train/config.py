@@ -20,7 +20,7 @@ class TrainConfig:
 
     #: ours (estimator), dr (current observation only), ia (VAE latent), oracle (true v, ξ)
     variant: Variant = "ours"
-    #: where the other defaults come from: smoke (CI-sized), cpu (the two-core recipe, 3.5–7.5 h),
+    #: where the other defaults come from: smoke (CI-sized), cpu (the two-core recipe, 3.5–12 h),
     #: paper (4096 envs × 24 steps × 2000 iterations, §IV-A)
     preset: Preset = "paper"
     num_envs: int = 4096  # parallel environments
@@ -29,6 +29,9 @@ class TrainConfig:
     seed: int = 1  # seeds the envs, the networks and PPO's minibatches
     save_interval: int = 50  # iterations between checkpoints (the last one is always saved)
     freeze_normalizers_after: int = 20_000_000  # samples
+    #: from this iteration on, each checkpoint (every save_interval) adds its acting weights to
+    #: a running mean that evaluation and export use (forceloco/train/average.py); 0: off
+    average_from: int = 0
     init_std: float = 1.0
     torch_threads: int = 0  # 0 = all CPUs
     ppo: PPOConfig = field(default_factory=PPOConfig)
@@ -41,6 +44,14 @@ class TrainConfig:
     def __post_init__(self) -> None:
         for name in ("num_envs", "steps_per_env", "iterations", "save_interval"):
             require(getattr(self, name) >= 1, f"{name} must be ≥ 1, got {getattr(self, name)}")
+        per_iteration = self.num_envs * self.steps_per_env
+        require(
+            self.average_from == 0 or self.average_from * per_iteration >= self.freeze_normalizers_after,
+            f"average_from ({self.average_from}) must come after the normalizers freeze at "
+            f"{self.freeze_normalizers_after} samples: iteration ≥ "
+            f"{-(-self.freeze_normalizers_after // per_iteration)} with {self.num_envs} envs × "
+            f"{self.steps_per_env} steps, or 0 to act with the live weights",
+        )
         require(
             self.env.mode == "train", f"env.mode of a training run must be 'train', got {self.env.mode!r}"
         )
@@ -49,16 +60,19 @@ class TrainConfig:
 PRESETS: dict[str, dict[str, Any]] = {
     # CI-sized: seconds on two cores
     "smoke": {"num_envs": 16, "steps_per_env": 8, "iterations": 3, "save_interval": 2},
-    # the two-core recipe (docs/training.md, "The cpu recipe"): 1024 envs, 3.5–7.5 h on two
-    # cores by CPU and friction cone; command reversals and physics randomization for
-    # robustness, the context encoder at 0.3 × the scheduled learning rate, scheduled on the
-    # actor's KL (docs/training.md, "Learning rate")
+    # the two-core recipe (docs/training.md, "The cpu recipe"): 1024 envs, 3.5–12 h on two
+    # cores by CPU; the isotropic (elliptic) friction cone; command reversals and physics
+    # randomization for robustness; the context encoder at 0.3 × the scheduled learning rate,
+    # scheduled on the actor's KL (docs/training.md, "Learning rate"); the acting weights
+    # averaged over the checkpoints of the last third (docs/training.md, "Weight averaging")
     "cpu": {
         "num_envs": 1024,
         "iterations": 3600,
         "save_interval": 25,
+        "average_from": 2400,
         "ppo": {"context_lr_scale": 0.3, "schedule_kl": "actor"},
         "env": {
+            "friction_cone": "elliptic",
             "commands": {"reversal_share": 0.25},
             "randomization": {
                 "kp_scale": (0.9, 1.1),

@@ -20,6 +20,7 @@ from forceloco.errors import UsageError
 from forceloco.hardware import machine
 from forceloco.nets.actor_critic import ActorCritic
 from forceloco.train import checkpoint
+from forceloco.train.average import WeightAverage
 from forceloco.train.config import TrainConfig, config_from_dict
 from forceloco.train.logger import RunLogger
 from forceloco.train.run_folder import RunFolderError, RunLock, StopRequest, TrainingStopped, record_session
@@ -61,6 +62,7 @@ class Runner:
         self.samples = 0  # env steps trained on, including those of a warm-start's runs
         self.wall_s = 0.0  # seconds of training wall time (collect + update), over resumes too
         self.code_version = checkpoint.code_version()  # of the code this process runs
+        self.average = WeightAverage()  # of the checkpoints' acting weights from cfg.average_from on
         self.obs = self.env.reset()
         self._returns = np.zeros(cfg.num_envs)
         self._lengths = np.zeros(cfg.num_envs)
@@ -78,6 +80,7 @@ class Runner:
                 "wall_s": self.wall_s,
                 "config": to_dict(self.cfg),
                 "model": self.policy.state_dict(),
+                "average": self.average.state_dict() if self.average.count else None,
                 "optimizer": self.ppo.optimizer.state_dict(),
                 "learning_rate": self.ppo.learning_rate,
                 "curriculum": self.env.curriculum.state_dict(),
@@ -94,10 +97,12 @@ class Runner:
         return path
 
     def warm_start(self, ckpt: dict) -> None:
-        """Take over a checkpoint's training state: networks, normalizers, optimizer and
-        learning rate (when the checkpoint has them), curriculum and iteration counter. The
+        """Take over a checkpoint's training state: networks, normalizers, weight average,
+        optimizer and learning rate (when the checkpoint has them), curriculum and iteration counter. The
         env and RNG streams stay this run's own, so the number of envs may differ."""
         self.policy.load_state_dict(ckpt["model"])
+        if ckpt.get("average"):
+            self.average.load_state_dict(ckpt["average"])
         if ckpt.get("optimizer") is not None:
             saved = len(ckpt["optimizer"]["param_groups"])
             if saved != len(self.ppo.optimizer.param_groups):
@@ -222,9 +227,10 @@ class Runner:
         return RunLogger(self.run_dir, self.iteration)
 
     def train(self, progress: bool = True) -> Path:
-        """Run until `cfg.iterations`; checkpoint every `save_interval` and at the end. The run
-        folder is locked meanwhile; SIGINT/SIGTERM checkpoint at the end of the current iteration
-        and raise TrainingStopped."""
+        """Run until `cfg.iterations`; checkpoint every `save_interval` and at the end, each of
+        these from `cfg.average_from` on adding its weights to the average. The run folder is
+        locked meanwhile; SIGINT/SIGTERM checkpoint at the end of the current iteration (not
+        averaged, so a resumed run repeats the uninterrupted one) and raise TrainingStopped."""
         cfg = self.cfg
         bf16 = cfg.ppo.bf16 and native_bf16(self.device)
         if cfg.ppo.bf16 and not bf16:
@@ -265,6 +271,8 @@ class Runner:
                     )
                     saved_now = self.iteration % cfg.save_interval == 0 or self.iteration == cfg.iterations
                     if saved_now:
+                        if cfg.average_from and self.iteration >= cfg.average_from:
+                            self.average.update(self.policy.state_dict(), self.iteration)
                         last = self.save()
                         if not progress:  # nohup logs get a line per checkpoint instead of a bar
                             print(saved_line(self.iteration, cfg.iterations, start, stats, last), flush=True)
