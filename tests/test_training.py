@@ -64,6 +64,12 @@ def test_wrong_variant_and_missing_checkpoint_are_clear(ours_run, tmp_path):
         checkpoint.load(tmp_path / "v1.pt")
 
 
+def test_a_checkpoint_file_is_its_payload_and_little_more(ours_run):
+    path = ours_run / "model_6.pt"
+    payload = torch.load(path, map_location="cpu", weights_only=False)["payload"]
+    assert path.stat().st_size < len(payload) + 4096
+
+
 def test_a_corrupted_checkpoint_is_refused(ours_run, tmp_path):
     data = bytearray((ours_run / "model_3.pt").read_bytes())
     middle = len(data) // 2

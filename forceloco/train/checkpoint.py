@@ -61,7 +61,8 @@ def write(path: Path, state: dict[str, Any]) -> None:
     torch.save(state, buffer)
     data = buffer.getvalue()
     tmp = path.with_suffix(path.suffix + ".tmp")
-    torch.save({"format": FORMAT, "sha256": hashlib.sha256(data).hexdigest(), "payload": data}, tmp)
+    outer = {"format": FORMAT, "sha256": hashlib.sha256(data).hexdigest(), "payload": data}
+    torch.save(outer, tmp, pickle_protocol=4)  # torch's default (2) pickles bytes 1.5× larger
     os.replace(tmp, path)
 
 
