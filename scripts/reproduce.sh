@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The paper's comparison (§IV) on two cores, resumably: train Ours, DR, IA and Oracle with the
-# one cpu recipe (same seed and budget), ship each to checkpoints/<variant>/ (final checkpoint,
-# no picking), then evaluate all four together into docs/results/comparison/.
+# one cpu recipe (same seed and budget), ship the four to checkpoints/<variant>/ once all are
+# trained (final checkpoint, no picking), then evaluate them together into
+# docs/results/comparison/.
 # Rerun it after an interruption: shipped variants are skipped, a started run is resumed, a
 # finished one is shipped without training, and evaluation keeps each protocol's parts
 # already made for the same checkpoint and settings (--resume). The variables below change
@@ -49,6 +50,7 @@ PY
 
 main() {  # the whole run in one function: bash parses it before it starts, so a checkout
   # that changes this file while a campaign runs (sessions apart) cannot derail it
+  trained=()  # shipped only once all four are trained: $CKPTS never mixes two recipes
   for variant in ours dr ia oracle; do
     name="${variant}_${PRESET}_s$SEED"
     run="$LOGS/$name"
@@ -71,7 +73,12 @@ main() {  # the whole run in one function: bash parses it before it starts, so a
       "$BIN/forceloco" train --variant "$variant" --preset "$PRESET" --seed "$SEED" --run-name "$name" \
         --log-root "$LOGS" --no-progress
     fi
-    "$BIN/python" scripts/ship_checkpoint.py "$run" "$CKPTS/$variant" --command "$command"
+    trained+=("$variant")
+  done
+  for variant in "${trained[@]}"; do
+    name="${variant}_${PRESET}_s$SEED"
+    command="forceloco train --variant $variant --preset $PRESET --seed $SEED --run-name $name"
+    "$BIN/python" scripts/ship_checkpoint.py "$LOGS/$name" "$CKPTS/$variant" --command "$command"
   done
 
   "$BIN/forceloco" evaluate \

@@ -43,23 +43,31 @@ def reproduce(tmp: Path, while_running=None) -> subprocess.CompletedProcess:
     return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
 
-def replace_when_ours_ships(tmp: Path):
-    """Once Ours is shipped, overwrite the running script (a checkout changing it mid-run)."""
+def replace_while_training(tmp: Path, seen: dict):
+    """Once Ours has trained, overwrite the running script (a checkout changing it mid-run);
+    when Ours ships, note whether Oracle, the last to train, had finished by then."""
+
+    def wait_for(path: Path) -> None:
+        deadline = time.monotonic() + 600
+        while not path.is_file() and time.monotonic() < deadline:
+            time.sleep(0.2)
 
     def edit(script: Path) -> None:
-        shipped = tmp / "checkpoints" / "ours" / "model.pt"
-        deadline = time.monotonic() + 600
-        while not shipped.is_file() and time.monotonic() < deadline:
-            time.sleep(0.2)
+        wait_for(tmp / "logs" / "ours_smoke_s7" / "model_3.pt")
         script.write_text("#!/usr/bin/env bash\nexit 3\n")
+        wait_for(tmp / "checkpoints" / "ours" / "model.pt")
+        oracle = tmp / "logs" / "oracle_smoke_s7" / "model_3.pt"
+        seen["oracle trained before ours shipped"] = oracle.is_file()
 
     return edit
 
 
 def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
     # the script is overwritten while it trains: the running campaign goes on to the end
-    first = reproduce(tmp_path, while_running=replace_when_ours_ships(tmp_path))
+    seen: dict = {}
+    first = reproduce(tmp_path, while_running=replace_while_training(tmp_path, seen))
     assert first.returncode == 0, first.stderr[-3000:]
+    assert seen == {"oracle trained before ours shipped": True}  # checkpoints/ never mixes recipes
     summary = json.loads((tmp_path / "comparison" / "summary.json").read_text())
     assert set(summary["variants"]) == set(VARIANTS)
     assert summary["robots"]["survival"] == 2
