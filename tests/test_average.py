@@ -69,6 +69,17 @@ def test_an_averaging_run_acts_with_the_mean_of_its_weights_from_average_from(av
         assert torch.equal(policy.state_dict()[name], final["weights"][name])
 
 
+def test_a_shipped_averaging_checkpoint_holds_the_mean_as_its_model(averaging_run, tmp_path):
+    checkpoint.slim(checkpoint.latest(averaging_run), tmp_path / "model.pt")
+    shipped, source = checkpoint.load(tmp_path / "model.pt"), checkpoint.load(averaging_run)
+    assert shipped["average"]["weights"] == {} and shipped["average"]["count"] == 3
+    for name, value in source["average"]["weights"].items():
+        assert torch.equal(shipped["model"][name], value), name
+    assert torch.equal(shipped["model"]["critic.0.weight"], source["model"]["critic.0.weight"])
+    acting = Controller.load(tmp_path).policy.state_dict()["actor.0.weight"]
+    assert torch.equal(acting, source["average"]["weights"]["actor.0.weight"])
+
+
 def test_the_post_hoc_average_of_a_plain_run_is_the_averaging_run(averaging_run, tmp_path):
     """Averaging does not change training: the same run without it has the same live weights,
     and the mean of its saved checkpoints is the averaging run's average, config and all."""

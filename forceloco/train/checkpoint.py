@@ -16,6 +16,7 @@ from typing import Any
 from forceloco import __version__
 from forceloco.env import layout
 from forceloco.errors import UsageError
+from forceloco.train.average import policy_weights
 
 FORMAT = 2
 LAYOUT = {"policy": layout.POLICY.size, "history": layout.HISTORY_SIZE, "critic": layout.CRITIC.size}
@@ -114,8 +115,12 @@ def samples(ckpt: dict[str, Any]) -> int:
 
 
 def slim(src: Path, dst: Path) -> Path:
-    """Copy a checkpoint without optimizer, RNG and env state (for shipping; not resumable)."""
+    """Copy a checkpoint without optimizer, RNG and env state (for shipping; not resumable),
+    its weight average (if any) folded into the model: the file holds the weights that act."""
     ckpt = load(src)
+    if (average := ckpt.get("average")) and average["count"]:
+        ckpt["model"] = policy_weights(ckpt)
+        ckpt["average"] = {**average, "weights": {}}  # its count and iterations, for the card
     ckpt.update(optimizer=None, rng=None, env_state=None, episode_progress=None, slim=True)
     write(dst, ckpt)
     return dst
