@@ -29,8 +29,9 @@ def test_time_to_walk_trains_for_its_minutes_and_checks_each_saved_checkpoint(tm
     assert out.with_suffix(".png").stat().st_size > 5_000
     # the saved checkpoints carry their training wall time: an existing run can be scored again
     picked = time_to_walk.from_run(tmp_path / "run", minutes=0.15, every=0.05)
-    walls = [checkpoint.load(p["checkpoint"])["wall_s"] / 60 for p in picked]
+    walls = [round(checkpoint.load(p["checkpoint"])["wall_s"] / 60, 2) for p in picked]
     assert walls == sorted(set(walls)) and walls[-1] <= 0.15  # the newest one by each mark, once
+    # (in minutes to 0.01, as the rows show them: the save at a mark can land a moment past it)
     # a second call continues the same run (bit for bit) and keeps the rows already checked
     longer = measure(0.25)
     assert longer["rows"][:2] == rows[:2] and longer["rows"][-1]["minutes"] > rows[-1]["minutes"]

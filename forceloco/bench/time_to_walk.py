@@ -57,17 +57,18 @@ def from_run(run_dir: Path, minutes: float, every: float) -> list[dict]:
         ckpt = checkpoint.load(path)
         if "wall_s" not in ckpt:
             raise checkpoint.CheckpointError(f"{path} records no training wall time (wall_s)")
-        row = {
-            "minutes": round(ckpt["wall_s"] / 60.0, 2),
-            "iteration": ckpt["iteration"],
-            "samples": ckpt["samples"],
-            "checkpoint": str(path),
-        }
-        found.append((ckpt["wall_s"] / 60.0, row))  # compared unrounded: 0.1504 is past 0.15
+        found.append(
+            {
+                "minutes": round(ckpt["wall_s"] / 60.0, 2),
+                "iteration": ckpt["iteration"],
+                "samples": ckpt["samples"],
+                "checkpoint": str(path),
+            }
+        )
     picked: list[dict] = []
     mark = every
     while mark <= minutes + 1e-9:
-        before = [row for wall, row in found if wall <= mark + 1e-9]
+        before = [row for row in found if row["minutes"] <= mark]
         if before and (not picked or before[-1] is not picked[-1]):
             picked.append(before[-1])
         mark += every
