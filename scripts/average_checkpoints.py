@@ -24,7 +24,7 @@ from forceloco.train.config import config_from_dict
 
 def average_run(run: Path, out: Path, first: int, last: int) -> list[Path]:
     """Write out/model_<iter>.pt for the run's last `last` checkpoints; returns their paths."""
-    paths = [p for p in checkpoint.all_checkpoints(run) if checkpoint.load(p)["iteration"] >= first]
+    paths = [p for p in checkpoint.all_checkpoints(run) if checkpoint.iteration_of(p) >= first]
     if len(paths) < last:
         raise SystemExit(f"{run} has {len(paths)} checkpoints from iteration {first} on; {last} asked for")
     out.mkdir(parents=True, exist_ok=True)

@@ -54,7 +54,6 @@ main() {  # the whole run in one function: bash parses it before it starts, so a
   for variant in ours dr ia oracle; do
     name="${variant}_${PRESET}_s$SEED"
     run="$LOGS/$name"
-    command="forceloco train --variant $variant --preset $PRESET --seed $SEED --run-name $name"
     if at_final "$CKPTS/$variant"; then
       if flags=$(drift "$CKPTS/$variant"); then
         echo "$variant: $CKPTS/$variant is the final checkpoint ($ITERATIONS iterations), skipped"

@@ -118,18 +118,24 @@ def slim(src: Path, dst: Path) -> Path:
     """Copy a checkpoint without optimizer, RNG and env state (for shipping; not resumable),
     its weight average (if any) folded into the model: the file holds the weights that act."""
     ckpt = load(src)
-    if (average := ckpt.get("average")) and average["count"]:
-        ckpt["model"] = policy_weights(ckpt)
-        ckpt["average"] = {**average, "weights": {}}  # its count and iterations, for the card
+    ckpt["model"] = policy_weights(ckpt)
+    if ckpt.get("average"):
+        ckpt["average"] = {**ckpt["average"], "weights": {}}  # its count and iterations, for the card
     ckpt.update(optimizer=None, rng=None, env_state=None, episode_progress=None, slim=True)
     write(dst, ckpt)
     return dst
 
 
+def iteration_of(path: Path) -> int | None:
+    """The iteration a run folder's model_<iter>.pt file names, or None for another name."""
+    tail = Path(path).stem.split("_", 1)[-1]
+    return int(tail) if tail.isdigit() else None
+
+
 def all_checkpoints(run_dir: Path) -> list[Path]:
     """A run folder's model_<iter>.pt files, oldest first."""
-    found = [p for p in Path(run_dir).glob("model_*.pt") if p.stem.split("_")[1].isdigit()]
-    return sorted(found, key=lambda p: int(p.stem.split("_")[1]))
+    found = [p for p in Path(run_dir).glob("model_*.pt") if iteration_of(p) is not None]
+    return sorted(found, key=iteration_of)
 
 
 def latest(run_dir: Path) -> Path:

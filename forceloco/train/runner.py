@@ -98,8 +98,8 @@ class Runner:
 
     def warm_start(self, ckpt: dict) -> None:
         """Take over a checkpoint's training state: networks, normalizers, weight average,
-        optimizer and learning rate (when the checkpoint has them), curriculum and iteration counter. The
-        env and RNG streams stay this run's own, so the number of envs may differ."""
+        optimizer and learning rate (when the checkpoint has them), curriculum and iteration
+        counter. The env and RNG streams stay this run's own, so the number of envs may differ."""
         self.policy.load_state_dict(ckpt["model"])
         if ckpt.get("average"):
             self.average.load_state_dict(ckpt["average"])
