@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A shipped checkpoint against the recipe's targets (docs/training.md, "Targets"):
+# A shipped checkpoint against the recipe's targets (docs/training.md, "Weight averaging"):
 #   forceloco check; the Menagerie force sweep; Table IV survival with 1024 robots per case;
 #   the spread of `forceloco check` and survival over the run's last five checkpoints; all on
 #   the friction cone the checkpoint trained on (its env.friction_cone).

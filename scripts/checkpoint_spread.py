@@ -56,6 +56,8 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=CheckSettings.seconds, help="check: walking s")
     parser.add_argument("--friction-cone", choices=get_args(go1.FrictionCone), default=go1.FRICTION_CONE)
     args = parser.parse_args()
+    if not checkpoint.all_checkpoints(args.run):
+        parser.error(f"no model_<iter>.pt in {args.run}: give a run folder")
     args.out.mkdir(parents=True, exist_ok=True)
     settings = CheckSettings(robots=args.robots, seconds=args.seconds, friction_cone=args.friction_cone)
     rows = spread(args.run, args.last, args.survival_robots, settings)

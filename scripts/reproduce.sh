@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The paper's comparison (§IV) on two cores, resumably: train Ours, DR, IA and Oracle with the
 # one cpu recipe (same seed and budget), ship the four to checkpoints/<variant>/ once all are
-# trained (final checkpoint, no picking), then evaluate them together into
-# docs/results/comparison/.
+# trained (final checkpoint, no picking), evaluate them together into
+# docs/results/comparison/, then check the shipped Ours against the recipe's targets, with
+# the spread of its run's last five checkpoints (scripts/acceptance.sh).
 # Rerun it after an interruption: shipped variants are skipped, a started run is resumed, a
 # finished one is shipped without training, and evaluation keeps each protocol's parts
 # already made for the same checkpoint and settings (--resume). The variables below change
@@ -86,6 +87,7 @@ main() {  # the whole run in one function: bash parses it before it starts, so a
     --protocol all --robots "$ROBOTS" --survival-robots "$SURVIVAL_ROBOTS" \
     --seconds "$EVAL_SECONDS" --friction-cone "$CONE" --out "$OUT" --resume --no-progress
   echo "wrote $OUT/report.md and summary.json"
+  bash scripts/acceptance.sh "$LOGS/ours_${PRESET}_s$SEED" "$CKPTS/ours"
 }
 
 main "$@"; exit

@@ -1,4 +1,5 @@
 """Package a finished run for committing: slim checkpoint, config, curves, training notes.
+Shipping another model to a folder removes what was made from the one before (its acceptance/).
 
 python scripts/ship_checkpoint.py logs/RUN checkpoints/ours --command "forceloco train ..." [--iteration N]
 """
@@ -6,7 +7,10 @@ python scripts/ship_checkpoint.py logs/RUN checkpoints/ours --command "forceloco
 from __future__ import annotations
 
 import argparse
+import filecmp
 import json
+import shutil
+import tempfile
 import textwrap
 from pathlib import Path
 
@@ -65,6 +69,28 @@ def average_lines(ckpt: dict) -> list[str]:
     ]
 
 
+#: what shipping writes; anything else in the folder was made from the model shipped there
+SHIPPED = ("model.pt", "config.json", "metrics.csv", "training_curves.png", "TRAINING.md")
+
+
+def clear_earlier_results(dest: Path, model: Path) -> list[str]:
+    """Remove what was made from the model shipped to `dest` before (`acceptance/`, …) unless
+    `model` is byte for byte that model; returns the names removed."""
+    old = dest / "model.pt"
+    if old.is_file() and filecmp.cmp(old, model, shallow=False):
+        return []
+    removed = []
+    for item in sorted(dest.iterdir()):
+        if item.name in SHIPPED:
+            continue
+        removed.append(item.name + "/" * item.is_dir())
+        if item.is_dir():
+            shutil.rmtree(item)
+        else:
+            item.unlink()
+    return removed
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path)
@@ -78,7 +104,12 @@ def main() -> None:
     ckpt = checkpoint.load(src)
     args.dest.mkdir(parents=True, exist_ok=True)
     chain = lineage(ckpt, args.run)
-    checkpoint.slim(src, args.dest / "model.pt")
+    with tempfile.TemporaryDirectory() as tmp:
+        model = checkpoint.slim(src, Path(tmp) / "model.pt")
+        removed = clear_earlier_results(args.dest, model)
+        shutil.move(model, args.dest / "model.pt")
+    if removed:
+        print(f"removed the results of the model shipped to {args.dest} before: {', '.join(removed)}")
     (args.dest / "metrics.csv").write_text(joined_metrics(chain))
     (args.dest / "config.json").write_text(json.dumps(ckpt["config"], indent=2) + "\n")
     label = ckpt["variant"]

@@ -195,6 +195,11 @@ def test_checkpoint_spread_tables_a_run_without_a_force_estimate(tmp_path):
     assert "force_rmse_worst" not in data["spread"]
     rows = (tmp_path / "spread" / "spread.md").read_text().splitlines()[2:]
     assert [row.split(" | ")[3] for row in rows] == ["–", "–"]
+    # a folder without checkpoints is refused, not tabled empty
+    missing = [sys.executable, str(script), str(tmp_path / "none"), str(tmp_path / "s2")]
+    refused = subprocess.run(missing, capture_output=True, text=True)
+    assert refused.returncode == 2 and "no model_<iter>.pt in" in refused.stderr
+    assert not (tmp_path / "s2").exists()
 
 
 def test_push_by_yaw_bins_falls_by_heading_off_the_world_axes(smoke_run, tmp_path):

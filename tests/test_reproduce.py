@@ -22,7 +22,7 @@ def reproduce(tmp: Path, while_running=None) -> subprocess.CompletedProcess:
     """Run a fresh copy of the script in `tmp`; `while_running(script)` is called as it runs."""
     script = tmp / "scripts" / "reproduce.sh"
     script.parent.mkdir(exist_ok=True)
-    for name in ("reproduce.sh", "ship_checkpoint.py"):
+    for name in ("reproduce.sh", "ship_checkpoint.py", "acceptance.sh", "checkpoint_spread.py"):
         shutil.copy(ROOT / "scripts" / name, tmp / "scripts" / name)
     env = {
         **os.environ,
@@ -34,6 +34,10 @@ def reproduce(tmp: Path, while_running=None) -> subprocess.CompletedProcess:
         "ROBOTS": "1",
         "SURVIVAL_ROBOTS": "2",
         "EVAL_SECONDS": "0.5",
+        "CHECK_ROBOTS": "1",
+        "CHECK_SECONDS": "0.5",
+        "SWEEP_SECONDS": "2.5",
+        "SPREAD_ROBOTS": "1",
         "OMP_NUM_THREADS": "1",
     }
     with subprocess.Popen(["bash", str(script)], env=env, stdout=PIPE, stderr=PIPE, text=True) as proc:
@@ -84,6 +88,14 @@ def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
         "not comparable",
         "Oracle ahead",
     }
+    # the shipped Ours against the targets: check, the Menagerie sweep, survival, the spread
+    # of its run's two saved checkpoints (iterations 2 and 3)
+    accepted = tmp_path / "checkpoints" / "ours" / "acceptance"
+    assert json.loads((accepted / "check.json").read_text())["variant"] == "ours"
+    assert len(json.loads((accepted / "sweep.json").read_text())["rows"]) == 38
+    assert json.loads((accepted / "survival" / "summary.json").read_text())["robots"]["survival"] == 2
+    spread = json.loads((accepted / "spread" / "spread.json").read_text())
+    assert [row["iteration"] for row in spread["rows"]] == [2, 3]
     for variant in VARIANTS:
         shipped = checkpoint.load(tmp_path / "checkpoints" / variant / "model.pt")
         assert (shipped["variant"], shipped["iteration"]) == (variant, 3)

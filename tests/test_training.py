@@ -209,3 +209,17 @@ def test_ship_checkpoint_joins_a_warm_started_chain(tmp_path):
     assert shipped["slim"] and shipped["iteration"] == 4
     assert checkpoint.samples(shipped) == 16 * 8 * 2 + 24 * 8 * 2
     assert "4 (16 envs to 2 then 24 envs to 4) × 8 steps = 640 samples" in (dest / "TRAINING.md").read_text()
+
+    # results made from the shipped model stay while the same model is shipped again, and go
+    # when another one replaces it
+    (dest / "acceptance").mkdir()
+    (dest / "acceptance" / "check.json").write_text("{}")
+    (dest / "check.json").write_text("{}")
+    subprocess.run([sys.executable, str(script), *args], check=True, capture_output=True)
+    assert (dest / "acceptance" / "check.json").is_file() and (dest / "check.json").is_file()
+    other = [str(tmp_path / "src"), str(dest), "--command", "c"]
+    done = subprocess.run([sys.executable, str(script), *other], check=True, capture_output=True, text=True)
+    assert "removed the results of the model shipped to" in done.stdout
+    shipped_files = {"model.pt", "config.json", "metrics.csv", "training_curves.png", "TRAINING.md"}
+    assert {p.name for p in dest.iterdir()} == shipped_files
+    assert checkpoint.load(dest)["iteration"] == 2
