@@ -201,8 +201,15 @@ def test_ship_checkpoint_joins_a_warm_started_chain(tmp_path):
     train(cfg, tmp_path / "warm", progress=False)
     script = Path(__file__).parents[1] / "scripts" / "ship_checkpoint.py"
     dest = tmp_path / "ship"
-    args = [str(tmp_path / "warm"), str(dest), "--command", "c"]
-    subprocess.run([sys.executable, str(script), *args], check=True, capture_output=True)
+
+    def ship(run: str) -> str:
+        done = subprocess.run(
+            [sys.executable, str(script), run, str(dest), "--command", "c"], capture_output=True, text=True
+        )
+        assert done.returncode == 0, done.stderr[-3000:]  # the traceback, if it failed
+        return done.stdout
+
+    ship(str(tmp_path / "warm"))
     rows = list(csv.DictReader((dest / "metrics.csv").open()))
     assert [int(r["iteration"]) for r in rows] == [1, 2, 3, 4]  # source to 2, warm run 3-4
     shipped = checkpoint.load(dest)
@@ -215,11 +222,9 @@ def test_ship_checkpoint_joins_a_warm_started_chain(tmp_path):
     (dest / "acceptance").mkdir()
     (dest / "acceptance" / "check.json").write_text("{}")
     (dest / "check.json").write_text("{}")
-    subprocess.run([sys.executable, str(script), *args], check=True, capture_output=True)
+    ship(str(tmp_path / "warm"))
     assert (dest / "acceptance" / "check.json").is_file() and (dest / "check.json").is_file()
-    other = [str(tmp_path / "src"), str(dest), "--command", "c"]
-    done = subprocess.run([sys.executable, str(script), *other], check=True, capture_output=True, text=True)
-    assert "removed the results of the model shipped to" in done.stdout
+    assert "removed the results of the model shipped to" in ship(str(tmp_path / "src"))
     shipped_files = {"model.pt", "config.json", "metrics.csv", "training_curves.png", "TRAINING.md"}
     assert {p.name for p in dest.iterdir()} == shipped_files
     assert checkpoint.load(dest)["iteration"] == 2
