@@ -139,9 +139,8 @@ def leash(
     frames: list | None = [] if video else None
     guidance = PAPER if map == "paper" else GuidanceConfig()
     result = leash_trial(runtime, path, seconds, frames=frames, guidance=guidance)
-    summary = write_leash_report(
-        result, out, f"leash guidance ({path}, {map} map), {runtime.spec['source_checkpoint']}"
-    )
+    title = f"leash guidance ({path}, {map} map), {runtime.spec['source_checkpoint']}"
+    summary = write_leash_report(result, out, title, runtime.source)
     if frames:
         from forceloco.render.scene import write_video
 

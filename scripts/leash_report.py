@@ -37,12 +37,14 @@ def main() -> None:
         result = leash_trial(runtime, path, args.seconds, contacts, dt, guidance=guidance)
         folder = args.out / f"{path}_{mapping}_{physics}"
         if physics == "training":
-            summary = write_leash_report(result, folder, f"leash {path}, {mapping} map, {physics} physics")
+            title = f"leash {path}, {mapping} map, {physics} physics"
+            summary = write_leash_report(result, folder, title, runtime.source)
         else:
             summary = summarize(result)
         rows.append({"path": path, "map": mapping, "physics": physics, **summary})
         print(leash_line(f"{path} {mapping} {physics}", summary), flush=True)
-        (args.out / "summary.json").write_text(json.dumps(rows, indent=2) + "\n")  # partial results kept
+        report = {"source": runtime.source, "seconds": args.seconds, "trials": rows}
+        (args.out / "summary.json").write_text(json.dumps(report, indent=2) + "\n")  # partial results kept
     lines = ["| path | map | physics | " + " | ".join(COLUMNS) + " |", "|" + "---|" * (3 + len(COLUMNS))]
     for r in rows:
         cells = [r.get(c, float("nan")) for c in COLUMNS]

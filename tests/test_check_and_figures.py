@@ -1,4 +1,5 @@
 import builtins
+import hashlib
 import json
 
 import numpy as np
@@ -8,6 +9,7 @@ from forceloco import cli
 from forceloco.bench import learn
 from forceloco.eval import check, figures
 from forceloco.eval.settings import CheckSettings
+from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
 from forceloco.train.runner import train
 
@@ -23,7 +25,13 @@ def test_check_reports_walking_and_force_figures(smoke_run, tmp_path, capsys):
     out = tmp_path / "check.json"
     quick = CheckSettings(robots=4, seconds=1.0, force_robots=2, force_seconds=2.5)
     result = check.check(smoke_run, quick, json_path=out)
-    assert json.loads(out.read_text())["variant"] == "ours"
+    written = json.loads(out.read_text())
+    assert written["variant"] == "ours"
+    latest = checkpoint.latest(smoke_run)  # the file it measured, for tests/test_provenance.py
+    assert written["source"] == {
+        "checkpoint": str(latest),
+        "sha256": hashlib.sha256(latest.read_bytes()).hexdigest(),
+    }
     assert set(result["force"]["force_rmse_n"]) == {"+x", "-x", "+y", "-y", "+z", "-z"}
     # the standing-still reference under full-range commands is ≈ 0.69 (sqrt(1.417/3))
     assert 0.3 < result["walking"]["e_vel_standing_still"] < 1.0

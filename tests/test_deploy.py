@@ -34,6 +34,14 @@ def exported(tmp_path_factory):
     return export(SHIPPED, tmp_path_factory.mktemp("export"))
 
 
+def shipped_source() -> dict[str, str]:
+    """The `source` of results made with the export of SHIPPED: its path as given, its file's SHA-256."""
+    return {
+        "checkpoint": str(SHIPPED),
+        "sha256": hashlib.sha256((SHIPPED / "model.pt").read_bytes()).hexdigest(),
+    }
+
+
 def realistic_inputs(module: DeployModule, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Random inputs spread like the training data: μ + σ·z under the frozen normalizers."""
     rng = np.random.default_rng(seed)
@@ -273,6 +281,7 @@ def test_leash_cli_writes_report(exported, tmp_path, capsys):
     assert {"leash.csv", "leash.png", "summary.json"} <= {p.name for p in tmp_path.iterdir()}
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert {"heading_rmse_deg", "path_distance_mean_m", "force_rmse_n", "fell"} <= set(summary)
+    assert summary["source"] == shipped_source()  # the checkpoint it ran, for tests/test_provenance.py
     header = (tmp_path / "leash.csv").read_text().splitlines()[0].split(",")
     assert {"t", "command_x", "force_est_x", "force_true_x", "handle_x"} <= set(header)
     assert "heading RMSE" in capsys.readouterr().out
@@ -299,7 +308,8 @@ def test_deploy_sim_cli_reports_the_gap(exported, tmp_path, capsys):
         ]
     )
     figures = json.loads(out.read_text())
-    assert set(figures) == {"training", "menagerie", "gap"}
+    assert set(figures) == {"source", "training", "menagerie", "gap"}
+    assert figures["source"] == shipped_source()
     assert figures["gap"]["e_vel"] == pytest.approx(
         figures["menagerie"]["e_vel"] - figures["training"]["e_vel"]
     )
@@ -394,6 +404,7 @@ def test_force_sweep_covers_every_case_and_judges_the_menagerie_bars(exported, m
     assert summary["worst_force_rmse_n"] == 5.0 and summary["walking_bias_n"] == [1.0, 0.0, 0.0]
     assert result["pass"] == {"worst_force_rmse": False, "walking_bias": True, "no_falls": True}
     assert "| walking | −50 N z | 5.00 | 5.00 |" in force_sweep.table(result)
+    assert result["source"] == shipped_source()
 
 
 def test_deploy_sim_refuses_mixed_scenarios(exported, capsys):

@@ -53,7 +53,7 @@ def sweep(runtime: Runtime, seconds: float = 10.0, progress: bool = True) -> dic
         "no_falls": menagerie["falls"] == 0,
     }
     return {
-        "source_checkpoint": runtime.spec.get("source_checkpoint"),
+        "source": runtime.source,
         "seconds": seconds,
         "commands": MOTIONS,
         "rows": rows,

@@ -166,12 +166,13 @@ def write_csv(result: dict[str, np.ndarray], out: Path) -> Path:
     return out
 
 
-def write_leash_report(result: dict[str, np.ndarray], out: Path, title: str) -> dict:
-    """leash.csv, leash.png (Fig. 10 analogue) and summary.json in `out`; returns the summary."""
+def write_leash_report(result: dict[str, np.ndarray], out: Path, title: str, source: dict) -> dict:
+    """leash.csv, leash.png (Fig. 10 analogue) and summary.json (with `source`, the checkpoint
+    it ran: `Runtime.source`) in `out`; returns the summary."""
     from forceloco.eval.figures import leash_figure
 
     summary = summarize(result)
     write_csv(result, out / "leash.csv")
     leash_figure(result, out / "leash.png", title)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (out / "summary.json").write_text(json.dumps({"source": source, **summary}, indent=2) + "\n")
     return summary

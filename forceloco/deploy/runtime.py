@@ -115,6 +115,13 @@ class Runtime:
         self.backend = model if callable(model) else onnx_backend(model, threads)
         self.reset()
 
+    @property
+    def source(self) -> dict[str, str | None]:
+        """The checkpoint the model was exported from and its SHA-256 (`checkpoint.source`'s
+        form), for the result files made with this runtime."""
+        spec = self.spec
+        return {"checkpoint": spec.get("source_checkpoint"), "sha256": spec.get("checkpoint_sha256")}
+
     @classmethod
     def load(cls, folder: str | Path, threads: int = 1) -> Runtime:
         """Runtime from an export folder (model.onnx + layout.json)."""

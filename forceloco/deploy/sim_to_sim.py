@@ -96,4 +96,4 @@ def simulated(
         payload_kg,
         force_base=None if force_base is None else np.asarray(force_base, dtype=float),
     )
-    return figures, sim_to_sim_table(figures)
+    return {"source": runtime.source, **figures}, sim_to_sim_table(figures)

@@ -17,6 +17,7 @@ import forceloco
 from forceloco.eval import metrics, rollout
 from forceloco.eval.controller import Controller
 from forceloco.eval.settings import SETTLE_S, CheckSettings
+from forceloco.train import checkpoint
 
 WALK_E_VEL_MAX = 0.2
 FORCE_RMSE_MAX = 5.0  # N
@@ -122,6 +123,7 @@ def check(
     worst = max(rmse.values()) if rmse else None
     result = {
         "checkpoint": controller.source,
+        "source": checkpoint.source(path),
         "variant": controller.variant,
         "true_estimates": true_estimates,
         "walking_friction": friction,

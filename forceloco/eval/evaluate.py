@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import hashlib
 import json
 import os
 import shlex
@@ -66,11 +65,6 @@ def _run_folder(path: Path) -> Path | None:
     return folder if (folder / "metrics.csv").is_file() else None
 
 
-def _source(file: Path) -> dict[str, str]:
-    """A checkpoint file and its SHA-256: what a method's results belong to."""
-    return {"checkpoint": str(file), "sha256": hashlib.sha256(file.read_bytes()).hexdigest()}
-
-
 def _reusable(path: Path, source: dict, settings: dict, keeps: tuple[str, ...]) -> dict | None:
     """The record saved at `path` (source, settings, code, part) if it was made from the same
     checkpoint file (by SHA-256) with the same settings and its summary has every entry in
@@ -110,7 +104,7 @@ def evaluate(
     retry = "evaluate it as --checkpoint {found}={path}"
     ckpts = {m: checkpoint.load(f, variant=m, retry=retry) for m, f in files.items()}
     controllers = {m: Controller.from_checkpoint(c, source=str(files[m])) for m, c in ckpts.items()}
-    sources = {m: _source(f) for m, f in files.items()}
+    sources = {m: checkpoint.source(f) for m, f in files.items()}
     # recorded with each part, not compared: parts outlive commits and machines
     code, machine = checkpoint.code_version(), this_machine() or "unknown CPU"
     out.mkdir(parents=True, exist_ok=True)

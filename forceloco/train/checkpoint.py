@@ -105,6 +105,13 @@ def resolve(path: Path) -> Path:
     return latest(path) if path.is_dir() else path
 
 
+def source(path: Path) -> dict[str, str]:
+    """The checkpoint file a path names and its SHA-256: what a result was measured on
+    (written into result files, and checked against the committed checkpoints by the tests)."""
+    file = resolve(path)
+    return {"checkpoint": str(file), "sha256": hashlib.sha256(file.read_bytes()).hexdigest()}
+
+
 def samples(ckpt: dict[str, Any]) -> int:
     """Env steps a checkpoint was trained on, over all the runs it continues (checkpoints
     written before this was recorded: its own run's envs × steps × iterations)."""
