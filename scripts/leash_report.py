@@ -43,7 +43,8 @@ def main() -> None:
             summary = summarize(result)
         rows.append({"path": path, "map": mapping, "physics": physics, **summary})
         print(leash_line(f"{path} {mapping} {physics}", summary), flush=True)
-        report = {"source": runtime.source, "seconds": args.seconds, "trials": rows}
+        done = len(rows) == len(TRIALS)
+        report = {"source": runtime.source, "seconds": args.seconds, "complete": done, "trials": rows}
         (args.out / "summary.json").write_text(json.dumps(report, indent=2) + "\n")  # partial results kept
     lines = ["| path | map | physics | " + " | ".join(COLUMNS) + " |", "|" + "---|" * (3 + len(COLUMNS))]
     for r in rows:

@@ -3,7 +3,8 @@
 # one cpu recipe (same seed and budget), ship the four to checkpoints/<variant>/ once all are
 # trained (final checkpoint, no picking), evaluate them together into
 # docs/results/comparison/, then check the shipped Ours against the recipe's targets, with
-# the spread of its run's last five checkpoints (scripts/acceptance.sh).
+# the spread of its run's last five checkpoints (scripts/acceptance.sh), and run it through
+# the deployment path (scripts/deployment_results.sh: sim-to-sim, leash trials).
 # Rerun it after an interruption: shipped variants are skipped, a started run is resumed, a
 # finished one is shipped without training, and evaluation keeps each protocol's parts
 # already made for the same checkpoint and settings (--resume). The variables below change
@@ -88,6 +89,7 @@ main() {  # the whole run in one function: bash parses it before it starts, so a
     --seconds "$EVAL_SECONDS" --friction-cone "$CONE" --out "$OUT" --resume --no-progress
   echo "wrote $OUT/report.md and summary.json"
   bash scripts/acceptance.sh "$LOGS/ours_${PRESET}_s$SEED" "$CKPTS/ours"
+  bash scripts/deployment_results.sh "$CKPTS/ours"
 }
 
 main "$@"; exit

@@ -22,7 +22,14 @@ def reproduce(tmp: Path, while_running=None) -> subprocess.CompletedProcess:
     """Run a fresh copy of the script in `tmp`; `while_running(script)` is called as it runs."""
     script = tmp / "scripts" / "reproduce.sh"
     script.parent.mkdir(exist_ok=True)
-    for name in ("reproduce.sh", "ship_checkpoint.py", "acceptance.sh", "checkpoint_spread.py"):
+    scripts = (
+        "ship_checkpoint.py",
+        "acceptance.sh",
+        "checkpoint_spread.py",
+        "deployment_results.sh",
+        "leash_report.py",
+    )
+    for name in ("reproduce.sh", *scripts):
         shutil.copy(ROOT / "scripts" / name, tmp / "scripts" / name)
     env = {
         **os.environ,
@@ -38,6 +45,8 @@ def reproduce(tmp: Path, while_running=None) -> subprocess.CompletedProcess:
         "CHECK_SECONDS": "0.5",
         "SWEEP_SECONDS": "2.5",
         "SPREAD_ROBOTS": "1",
+        "RESULTS": str(tmp / "results"),
+        "TRIAL_SECONDS": "2.5",
         "OMP_NUM_THREADS": "1",
     }
     with subprocess.Popen(["bash", str(script)], env=env, stdout=PIPE, stderr=PIPE, text=True) as proc:
@@ -45,6 +54,11 @@ def reproduce(tmp: Path, while_running=None) -> subprocess.CompletedProcess:
             while_running(script)
         out, err = proc.communicate()
     return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+def stamps(folder: Path) -> dict[str, int]:
+    """Each JSON file under `folder` and when it was last written (ns)."""
+    return {str(p): p.stat().st_mtime_ns for p in folder.rglob("*.json")}
 
 
 def replace_while_training(tmp: Path, seen: dict):
@@ -96,6 +110,16 @@ def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
     assert json.loads((accepted / "survival" / "summary.json").read_text())["robots"]["survival"] == 2
     spread = json.loads((accepted / "spread" / "spread.json").read_text())
     assert [row["iteration"] for row in spread["rows"]] == [2, 3]
+    # and through the deployment path: the sim-to-sim scenarios and all 18 leash trials, each
+    # naming the shipped file
+    ours = checkpoint.source(tmp_path / "checkpoints" / "ours")["sha256"]
+    results = tmp_path / "results"
+    made = {p.name: json.loads(p.read_text()) for p in (results / "sim2sim").glob("*.json")}
+    made["leash"] = json.loads((results / "leash_guidance" / "summary.json").read_text())
+    assert set(made) == {"walk_1mps.json", "payload_5kg.json", "leash_turn180.json", "leash"}
+    assert {m["source"]["sha256"] for m in made.values()} == {ours}
+    assert made["leash"]["complete"] and len(made["leash"]["trials"]) == 18
+    made_at = stamps(results)
     for variant in VARIANTS:
         shipped = checkpoint.load(tmp_path / "checkpoints" / variant / "model.pt")
         assert (shipped["variant"], shipped["iteration"]) == (variant, 3)
@@ -112,6 +136,7 @@ def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
     for variant in ("ours", "ia", "oracle"):
         assert f"{variant}: {tmp_path}/checkpoints/{variant} is the final checkpoint" in second.stdout
     assert metrics.read_text() == rows
+    assert stamps(results) == made_at  # Ours was not reshipped: its results are kept
     assert checkpoint.load(tmp_path / "checkpoints" / "dr" / "model.pt")["iteration"] == 3
 
     # A shipped checkpoint of an earlier recipe is not the final one: its run is shipped again.

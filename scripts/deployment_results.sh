@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# A shipped checkpoint through the deployment path (export → onnxruntime → one simulated Go1),
+# into the results that docs/deployment.md and the README quote: the sim-to-sim scenarios
+# ($RESULTS/sim2sim/) and every leash trial ($RESULTS/leash_guidance/). A result that already
+# names the checkpoint's current file as its source (by SHA-256) is kept, so a rerun goes on
+# where an interrupted one stopped and a reshipped checkpoint gets all of them anew.
+#   bash scripts/deployment_results.sh [checkpoints/ours]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+CKPT=${1:-checkpoints/ours}
+BIN=${BIN:-.venv/bin}
+RESULTS=${RESULTS:-docs/results}
+TRIAL_SECONDS=${TRIAL_SECONDS:-20}   # each scenario and leash trial
+EXPORT=out/deployment_results_export
+
+current() {  # is result file $1 complete and made from the checkpoint's current file?
+  [ -f "$1" ] && "$BIN/python" - "$1" "$CKPT" <<'PY'
+import json, sys
+from pathlib import Path
+from forceloco.train import checkpoint
+saved = json.loads(Path(sys.argv[1]).read_text())
+made_from = (saved.get("source") or {}).get("sha256")
+now = checkpoint.source(Path(sys.argv[2]))["sha256"]
+sys.exit(0 if saved.get("complete", True) and made_from == now else 1)
+PY
+}
+
+scenario() {  # a result name, then its `deploy --sim` arguments
+  local name=$1
+  shift
+  current "$RESULTS/sim2sim/$name.json" && return 0
+  "$BIN/forceloco" deploy --onnx "$EXPORT" --sim "$@" --seconds "$TRIAL_SECONDS" \
+    --json "$RESULTS/sim2sim/$name.json"
+}
+
+"$BIN/forceloco" export --checkpoint "$CKPT" --out "$EXPORT" > /dev/null
+mkdir -p "$RESULTS/sim2sim"
+scenario walk_1mps --command 1.0 0 0
+scenario payload_5kg --command 0.5 0 0 --payload 5
+scenario leash_turn180 --leash turn180
+if ! current "$RESULTS/leash_guidance/summary.json"; then
+  "$BIN/python" scripts/leash_report.py "$CKPT" "$RESULTS/leash_guidance" --seconds "$TRIAL_SECONDS"
+fi
+echo "wrote $RESULTS/sim2sim and $RESULTS/leash_guidance"
