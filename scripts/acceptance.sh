@@ -16,6 +16,9 @@ SURVIVAL_ROBOTS=${SURVIVAL_ROBOTS:-1024}   # the paper's count
 SPREAD_ROBOTS=${SPREAD_ROBOTS:-256}        # survival robots per case for each of the last five
 CHECK_ROBOTS=${CHECK_ROBOTS:-64}           # forceloco check's walking robots …
 CHECK_SECONDS=${CHECK_SECONDS:-30}         # … and seconds
+FORCE_ROBOTS=${FORCE_ROBOTS:-16}           # forceloco check's robots per ±30 N case …
+FORCE_SECONDS=${FORCE_SECONDS:-6}          # … and seconds
+SURVIVAL_SECONDS=${SURVIVAL_SECONDS:-30}   # Table IV rollouts (the paper's 30 s)
 SWEEP_SECONDS=${SWEEP_SECONDS:-10}         # each case of the force sweep
 OUT="$DEST/acceptance"
 mkdir -p "$OUT"
@@ -26,7 +29,8 @@ print(c.variant, c.env.friction_cone)' "$DEST/config.json")
 
 if [ ! -f "$OUT/check.json" ]; then  # check exits 1 when a bar is missed: record it, go on
   "$BIN/forceloco" check "$DEST" --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS" --friction-cone "$cone" \
-    --json "$OUT/check.json" --no-progress | tee "$OUT/check.txt" || true
+    --force-robots "$FORCE_ROBOTS" --force-seconds "$FORCE_SECONDS" --json "$OUT/check.json" --no-progress |
+    tee "$OUT/check.txt" || true
 fi
 if [ ! -f "$OUT/sweep.json" ]; then
   "$BIN/forceloco" export --checkpoint "$DEST" --out "out/acceptance_export_$variant" > /dev/null
@@ -35,10 +39,12 @@ if [ ! -f "$OUT/sweep.json" ]; then
 fi
 if [ ! -f "$OUT/survival/summary.json" ]; then  # written last
   "$BIN/forceloco" evaluate --checkpoint "$variant=$DEST" --protocol survival \
-    --survival-robots "$SURVIVAL_ROBOTS" --friction-cone "$cone" --out "$OUT/survival" --no-progress
+    --survival-robots "$SURVIVAL_ROBOTS" --seconds "$SURVIVAL_SECONDS" --friction-cone "$cone" \
+    --out "$OUT/survival" --no-progress
 fi
 if [ ! -f "$OUT/spread/spread.json" ]; then
   "$BIN/python" scripts/checkpoint_spread.py "$RUN" "$OUT/spread" --last 5 --survival-robots "$SPREAD_ROBOTS" \
-    --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS" --friction-cone "$cone"
+    --survival-seconds "$SURVIVAL_SECONDS" --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS" \
+    --force-robots "$FORCE_ROBOTS" --force-seconds "$FORCE_SECONDS" --friction-cone "$cone"
 fi
 echo "wrote $OUT"

@@ -22,14 +22,12 @@ from forceloco.robot import go1
 from forceloco.train import checkpoint
 
 
-def spread(run: Path, last: int, survival_robots: int, settings: CheckSettings) -> list[dict]:
+def spread(run: Path, last: int, survival: protocols.Settings, settings: CheckSettings) -> list[dict]:
+    """`check` (`settings`) and Table IV survival (`survival`) of each of the run's last checkpoints."""
     rows = []
     for path in checkpoint.all_checkpoints(run)[-last:]:
         figures = check(path, settings, progress=False)
         controller = Controller.load(path)
-        survival = protocols.Settings(
-            survival_robots=survival_robots, friction_cone=settings.friction_cone, progress=False
-        )
         rates = protocols.survival(controller.variant, controller, survival)["summary"][controller.variant]
         rmse = figures["force"]["force_rmse_n"]
         rows.append(
@@ -54,13 +52,29 @@ def main() -> None:
     parser.add_argument("--survival-robots", type=int, default=1024)
     parser.add_argument("--robots", type=int, default=CheckSettings.robots, help="check: walking robots")
     parser.add_argument("--seconds", type=float, default=CheckSettings.seconds, help="check: walking s")
+    parser.add_argument("--force-robots", type=int, default=CheckSettings.force_robots, help="check")
+    parser.add_argument("--force-seconds", type=float, default=CheckSettings.force_seconds, help="check")
+    parser.add_argument("--survival-seconds", type=float, default=protocols.Settings.seconds)
     parser.add_argument("--friction-cone", choices=get_args(go1.FrictionCone), default=go1.FRICTION_CONE)
     args = parser.parse_args()
     if not checkpoint.all_checkpoints(args.run):
         parser.error(f"no model_<iter>.pt in {args.run}: give a run folder")
     args.out.mkdir(parents=True, exist_ok=True)
-    settings = CheckSettings(robots=args.robots, seconds=args.seconds, friction_cone=args.friction_cone)
-    rows = spread(args.run, args.last, args.survival_robots, settings)
+    cone = args.friction_cone
+    settings = CheckSettings(
+        robots=args.robots,
+        seconds=args.seconds,
+        force_robots=args.force_robots,
+        force_seconds=args.force_seconds,
+        friction_cone=cone,
+    )
+    survival = protocols.Settings(
+        survival_robots=args.survival_robots,
+        seconds=args.survival_seconds,
+        friction_cone=cone,
+        progress=False,
+    )
+    rows = spread(args.run, args.last, survival, settings)
     summary = {
         key: {"min": float(np.min(v)), "max": float(np.max(v))}
         for key, v in (
@@ -73,6 +87,7 @@ def main() -> None:
     data = {
         "run": str(args.run),
         "survival_robots": args.survival_robots,
+        "survival_seconds": args.survival_seconds,
         "friction_cone": args.friction_cone,
         "rows": rows,
         "spread": summary,

@@ -13,22 +13,34 @@ RESULTS=${RESULTS:-docs/results}
 TRIAL_SECONDS=${TRIAL_SECONDS:-20}   # each scenario and leash trial
 EXPORT=out/deployment_results_export
 
-current() {  # is result file $1 complete and made from the checkpoint's current file?
-  [ -f "$1" ] && "$BIN/python" - "$1" "$CKPT" <<'PY'
+# the results not yet made from the checkpoint's current file (or left incomplete)
+FILES=(sim2sim/walk_1mps.json sim2sim/payload_5kg.json sim2sim/leash_turn180.json leash_guidance/summary.json)
+if [ ! -e "$CKPT" ]; then
+  echo "no checkpoint at $CKPT: give a shipped folder (checkpoints/ours) or a checkpoint file" >&2
+  exit 2
+fi
+stale=$("$BIN/python" - "$CKPT" "$RESULTS" "${FILES[@]}" <<'PY'
 import json, sys
 from pathlib import Path
 from forceloco.train import checkpoint
-saved = json.loads(Path(sys.argv[1]).read_text())
-made_from = (saved.get("source") or {}).get("sha256")
-now = checkpoint.source(Path(sys.argv[2]))["sha256"]
-sys.exit(0 if saved.get("complete", True) and made_from == now else 1)
+now = checkpoint.source(Path(sys.argv[1]))["sha256"]
+for name in sys.argv[3:]:
+    path = Path(sys.argv[2]) / name
+    saved = json.loads(path.read_text()) if path.is_file() else {}
+    if not (saved.get("complete", True) and (saved.get("source") or {}).get("sha256") == now):
+        print(name)
 PY
-}
+)
+if [ -z "$stale" ]; then
+  echo "$RESULTS/sim2sim and $RESULTS/leash_guidance: made from $CKPT already"
+  exit 0
+fi
+stale() { grep -qxF "$1" <<< "$stale"; }
 
 scenario() {  # a result name, then its `deploy --sim` arguments
   local name=$1
   shift
-  current "$RESULTS/sim2sim/$name.json" && return 0
+  stale "sim2sim/$name.json" || return 0
   "$BIN/forceloco" deploy --onnx "$EXPORT" --sim "$@" --seconds "$TRIAL_SECONDS" \
     --json "$RESULTS/sim2sim/$name.json"
 }
@@ -38,7 +50,7 @@ mkdir -p "$RESULTS/sim2sim"
 scenario walk_1mps --command 1.0 0 0
 scenario payload_5kg --command 0.5 0 0 --payload 5
 scenario leash_turn180 --leash turn180
-if ! current "$RESULTS/leash_guidance/summary.json"; then
+if stale leash_guidance/summary.json; then
   "$BIN/python" scripts/leash_report.py "$CKPT" "$RESULTS/leash_guidance" --seconds "$TRIAL_SECONDS"
 fi
 echo "wrote $RESULTS/sim2sim and $RESULTS/leash_guidance"

@@ -195,10 +195,12 @@ def test_checkpoint_spread_tables_a_run_without_a_force_estimate(tmp_path):
     train(preset_config("smoke", variant="dr", iterations=2, save_interval=1), run, progress=False)
     script = Path(__file__).parents[1] / "scripts" / "checkpoint_spread.py"
     args = [str(run), str(tmp_path / "spread"), "--last", "2", "--survival-robots", "2", "--robots", "2"]
-    args += ["--seconds", "0.5", "--friction-cone", "elliptic"]
+    args += ["--seconds", "0.5", "--force-robots", "1", "--force-seconds", "2.5", "--survival-seconds", "3"]
+    args += ["--friction-cone", "elliptic"]
     subprocess.run([sys.executable, str(script), *args], check=True, capture_output=True)
     data = json.loads((tmp_path / "spread" / "spread.json").read_text())
     assert [r["iteration"] for r in data["rows"]] == [1, 2] and data["friction_cone"] == "elliptic"
+    assert data["survival_seconds"] == 3.0
     assert all(r["force_rmse_worst"] is None for r in data["rows"])
     assert "force_rmse_worst" not in data["spread"]
     rows = (tmp_path / "spread" / "spread.md").read_text().splitlines()[2:]
