@@ -65,7 +65,7 @@ def load_module(path: Path) -> tuple[DeployModule, dict]:
     policy = ActorCritic(ckpt["variant"])
     policy.load_state_dict(policy_weights(ckpt))
     module = DeployModule(policy)
-    digest = hashlib.sha256(file.read_bytes()).hexdigest()
+    digest = checkpoint.source(file)["sha256"]
     env = config_from_dict(ckpt["config"]).env  # the commands and physics it was trained on
     return module, deploy_layout(
         policy.variant, module.estimates, str(path), digest, trained_limits(env.commands), env.friction_cone
