@@ -32,7 +32,7 @@ def spread(run: Path, last: int, survival: protocols.Settings, settings: CheckSe
         rmse = figures["force"]["force_rmse_n"]
         rows.append(
             {
-                "iteration": checkpoint.load(path)["iteration"],
+                "iteration": checkpoint.iteration_of(path),
                 "E_vel": figures["walking"]["e_vel"],
                 "falls": figures["walking"]["falls"],
                 "force_rmse_worst": max(rmse.values()) if rmse else None,

@@ -19,7 +19,7 @@ if [ ! -e "$CKPT" ]; then
   echo "no checkpoint at $CKPT: give a shipped folder (checkpoints/ours) or a checkpoint file" >&2
   exit 2
 fi
-stale=$("$BIN/python" - "$CKPT" "$RESULTS" "${FILES[@]}" <<'PY'
+stale_files=$("$BIN/python" - "$CKPT" "$RESULTS" "${FILES[@]}" <<'PY'
 import json, sys
 from pathlib import Path
 from forceloco.train import checkpoint
@@ -31,11 +31,11 @@ for name in sys.argv[3:]:
         print(name)
 PY
 )
-if [ -z "$stale" ]; then
+if [ -z "$stale_files" ]; then
   echo "$RESULTS/sim2sim and $RESULTS/leash_guidance: made from $CKPT already"
   exit 0
 fi
-stale() { grep -qxF "$1" <<< "$stale"; }
+stale() { grep -qxF "$1" <<< "$stale_files"; }
 
 scenario() {  # a result name, then its `deploy --sim` arguments
   local name=$1
