@@ -19,7 +19,7 @@ import numpy as np
 from forceloco.eval.figures import training_curves
 from forceloco.train import checkpoint
 from forceloco.train.logger import csv_up_to, read_csv, time_spent
-from forceloco.train.run_folder import read_sessions
+from forceloco.train.run_folder import SESSIONS_FILE, precision_of, read_sessions
 
 
 def lineage(ckpt: dict, run: Path) -> list[tuple[dict, int, str]]:
@@ -50,10 +50,9 @@ def session_lines(sessions: list[dict[str, str]]) -> list[str]:
         return []
     lines = ["- trained in these sessions (the run folder's `sessions.csv`):"]
     for r in sessions:
-        precision = "bf16 autocast" if r["bf16_autocast"] == "True" else "fp32"
         lines.append(
             f"  - from iteration {r['iteration']} ({r['started_utc']}): `{r['code_version']}`, "
-            f"{r['cpu_model'] or 'CPU model unknown'}, {precision}, {r['torch_threads']} torch threads"
+            f"{r['cpu_model'] or 'CPU model unknown'}, {precision_of(r)}, {r['torch_threads']} torch threads"
         )
     return lines
 
@@ -70,7 +69,7 @@ def average_lines(ckpt: dict) -> list[str]:
 
 
 #: what shipping writes; anything else in the folder was made from the model shipped there
-SHIPPED = ("model.pt", "config.json", "metrics.csv", "training_curves.png", "TRAINING.md")
+SHIPPED = ("model.pt", "config.json", "metrics.csv", "sessions.csv", "training_curves.png", "TRAINING.md")
 
 
 def clear_earlier_results(dest: Path, model: Path) -> list[str]:
@@ -111,6 +110,10 @@ def main() -> None:
     if removed:
         print(f"removed the results of the model shipped to {args.dest} before: {', '.join(removed)}")
     (args.dest / "metrics.csv").write_text(joined_metrics(chain))
+    if (args.run / SESSIONS_FILE).is_file():  # `forceloco evaluate` states the precision from it
+        shutil.copyfile(args.run / SESSIONS_FILE, args.dest / SESSIONS_FILE)
+    else:  # a run from before sessions were recorded: none of the model shipped before
+        (args.dest / SESSIONS_FILE).unlink(missing_ok=True)
     (args.dest / "config.json").write_text(json.dumps(ckpt["config"], indent=2) + "\n")
     label = ckpt["variant"]
     title = "\n".join(textwrap.wrap(f"{label}: {args.command}", 120, break_on_hyphens=False))
@@ -132,7 +135,7 @@ def main() -> None:
         f"- final logged episode return {stats['episode/return'][-1]:.2f}, "
         f"curriculum scale {stats['curriculum/scale'][-1]:.2f}",
         "- files: `model.pt` (slim: networks and normalizers, no optimizer state), `config.json`, "
-        "`metrics.csv` (every logged scalar per iteration), `training_curves.png`",
+        "`metrics.csv` (every logged scalar per iteration), `sessions.csv`, `training_curves.png`",
         "",
     ]
     (args.dest / "TRAINING.md").write_text("\n".join(notes))

@@ -15,6 +15,7 @@ from forceloco.eval.evaluate import ORDER, _budget, evaluate, parse_checkpoints
 from forceloco.hardware import machine
 from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
+from forceloco.train.run_folder import precision_of, read_sessions
 from forceloco.train.runner import train
 
 FIGURES = [
@@ -174,6 +175,8 @@ def test_the_evaluation_time_sums_the_parts_and_says_which_were_not_timed(smoke_
     old = {"code": "a", "machine": "m"}  # a part made before parts were timed
     assert _budget(path, ckpt, [*records, old])["wall"] == "1.5 min (1 of 3 parts not timed)"
     assert _budget(path, ckpt, [old])["wall"] == "not recorded"
+    precision = precision_of(read_sessions(path.parent)[0])
+    assert _budget(path, ckpt, records)["budget"].endswith(f"196.6 M), {precision} throughout")
 
 
 def test_resume_remakes_a_survival_part_without_per_robot_outcomes(smoke_checkpoints, tmp_path, capsys):

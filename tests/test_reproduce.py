@@ -93,6 +93,8 @@ def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
     assert set(summary["variants"]) == set(VARIANTS)
     assert summary["robots"]["survival"] == 2
     assert set(summary["reductions"]) == {"vs_dr", "vs_ia"}
+    budget = (tmp_path / "comparison" / "report.md").read_text().split("## The paper's comparisons")[0]
+    assert budget.count(" throughout |") == 4  # each variant's precision, from its shipped sessions.csv
     # every claim against every baseline: rewards 3, tracking 2 + 2, survival 4 + 4 + 1 (Oracle:
     # the mean), transient 2, payload body 2 (DR only)
     checked = summary["claims"]

@@ -13,7 +13,7 @@ from forceloco import cli, hardware
 from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
 from forceloco.train.logger import csv_up_to, read_csv, time_spent
-from forceloco.train.run_folder import RunFolderError, RunLock, read_sessions, run_folder
+from forceloco.train.run_folder import RunFolderError, RunLock, numerics, read_sessions, run_folder
 from forceloco.train.runner import resume, saved_line, train
 
 
@@ -180,3 +180,19 @@ def test_time_spent_separates_pauses_from_the_pace():
         "added 9.0 min)"
     )
     assert time_spent([120.0, 180.0, 240.0]).endswith("; 9.0 min at the median 180.00 s per iteration")
+
+
+def test_numerics_names_each_span_of_one_precision():
+    def rows(*spans: tuple[int, bool]) -> list[dict[str, str]]:
+        return [{"iteration": str(i), "bf16_autocast": str(b)} for i, b in spans]
+
+    assert numerics(rows((0, False), (950, False))) == "fp32 throughout"
+    assert numerics(rows((0, True), (475, True), (2400, False), (3100, False))) == (
+        "bf16 autocast from iteration 0, fp32 from iteration 2400"
+    )
+    assert numerics(rows((0, False), (10, True), (20, False))) == (
+        "fp32 from iteration 0, bf16 autocast from iteration 10, fp32 from iteration 20"
+    )
+    unknown = "precision not recorded before iteration 475, bf16 autocast from iteration 475"
+    assert numerics(rows((475, True))) == unknown
+    assert numerics([]) == "precision not recorded"

@@ -225,6 +225,7 @@ def test_ship_checkpoint_joins_a_warm_started_chain(tmp_path):
     ship(str(tmp_path / "warm"))
     assert (dest / "acceptance" / "check.json").is_file() and (dest / "check.json").is_file()
     assert "removed the results of the model shipped to" in ship(str(tmp_path / "src"))
-    shipped_files = {"model.pt", "config.json", "metrics.csv", "training_curves.png", "TRAINING.md"}
-    assert {p.name for p in dest.iterdir()} == shipped_files
+    files = {"model.pt", "config.json", "metrics.csv", "sessions.csv", "training_curves.png", "TRAINING.md"}
+    assert {p.name for p in dest.iterdir()} == files
+    assert (dest / "sessions.csv").read_text() == (tmp_path / "src" / "sessions.csv").read_text()
     assert checkpoint.load(dest)["iteration"] == 2

@@ -19,6 +19,7 @@ from forceloco.eval.controller import Controller
 from forceloco.hardware import machine as this_machine
 from forceloco.nets.context import VARIANTS
 from forceloco.train import checkpoint
+from forceloco.train.run_folder import numerics, read_sessions
 
 ORDER = ("force", "tracking", "survival", "transient", "payload", "pulls", "payload-walk")
 
@@ -56,7 +57,8 @@ def _budget(given: Path, ckpt: dict, records: list[dict]) -> dict[str, str]:
         "wall": f"{sum(timed) / 60:.1f} min{untimed}" if timed else "not recorded",
         "budget": f"{cfg['preset']} preset, {ckpt['iteration']} iterations, "
         f"{checkpoint.samples(ckpt) / 1e6:.1f} M samples (last run {cfg['num_envs']} envs × "
-        f"{cfg['steps_per_env']} steps; paper: 4096 × 24 × 2000 = 196.6 M)",
+        f"{cfg['steps_per_env']} steps; paper: 4096 × 24 × 2000 = 196.6 M), "
+        f"{numerics(read_sessions(given if given.is_dir() else given.parent))}",
     }
 
 

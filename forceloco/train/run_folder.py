@@ -131,3 +131,25 @@ def read_sessions(run_dir: Path) -> list[dict[str, str]]:
     """The rows of a run's sessions.csv (none for runs from before it existed)."""
     path = Path(run_dir) / SESSIONS_FILE
     return list(csv.DictReader(path.open())) if path.exists() else []
+
+
+def precision_of(session: dict[str, str]) -> str:
+    """ "bf16 autocast" or "fp32": what the networks of one sessions.csv row trained in."""
+    return "bf16 autocast" if session["bf16_autocast"] == "True" else "fp32"
+
+
+def numerics(sessions: list[dict[str, str]]) -> str:
+    """The precision the networks trained in, span by span of iterations (a run resumed on
+    another CPU may switch between bf16 autocast and fp32), from the run's sessions.csv rows:
+    "fp32 throughout", "bf16 autocast from iteration 0, fp32 from iteration 2400", …"""
+    spans: list[tuple[str, str]] = []  # (first iteration, precision), one per change
+    for row in sessions:
+        kind = precision_of(row)
+        if not spans or spans[-1][1] != kind:
+            spans.append((row["iteration"], kind))
+    if not spans:
+        return "precision not recorded"
+    if spans == [("0", spans[0][1])]:
+        return f"{spans[0][1]} throughout"
+    unknown = [] if spans[0][0] == "0" else [f"precision not recorded before iteration {spans[0][0]}"]
+    return ", ".join(unknown + [f"{kind} from iteration {first}" for first, kind in spans])
