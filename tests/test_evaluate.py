@@ -4,6 +4,7 @@ import csv
 import dataclasses
 import json
 import shlex
+import shutil
 
 import numpy as np
 import pytest
@@ -177,6 +178,28 @@ def test_the_evaluation_time_sums_the_parts_and_says_which_were_not_timed(smoke_
     assert _budget(path, ckpt, [old])["wall"] == "not recorded"
     precision = precision_of(read_sessions(path.parent)[0])
     assert _budget(path, ckpt, records)["budget"].endswith(f"196.6 M), {precision} throughout")
+
+
+def test_the_budget_states_the_precision_of_the_iterations_that_made_the_checkpoint(
+    smoke_checkpoints, tmp_path
+):
+    run = tmp_path / "run"
+    shutil.copytree(smoke_checkpoints["dr"].parent, run)
+    ckpt = checkpoint.load(run)  # iteration 3
+    row = read_sessions(run)[0]
+
+    def sessions(*spans: tuple[int, bool]) -> str:
+        with (run / "sessions.csv").open("w") as f:
+            writer = csv.DictWriter(f, fieldnames=list(row))
+            writer.writeheader()
+            writer.writerows({**row, "iteration": str(i), "bf16_autocast": str(b)} for i, b in spans)
+        return _budget(run, ckpt, [])["budget"]
+
+    # a session that starts at the checkpoint's iteration trained none of it
+    assert sessions((0, False), (3, True)).endswith("196.6 M), fp32 throughout")
+    assert sessions((0, False), (2, True), (3, False)).endswith(
+        "), fp32 from iteration 0, bf16 autocast from iteration 2"
+    )
 
 
 def test_resume_remakes_a_survival_part_without_per_robot_outcomes(smoke_checkpoints, tmp_path, capsys):

@@ -50,6 +50,7 @@ def _budget(given: Path, ckpt: dict, records: list[dict]) -> dict[str, str]:
     timed = [r["wall_s"] for r in records if "wall_s" in r]
     missing = len(records) - len(timed)
     untimed = f" ({missing} of {len(records)} parts not timed)" if timed and missing else ""
+    sessions = read_sessions(given if given.is_dir() else given.parent)  # a shipped or run folder
     return {
         "checkpoint": str(given),
         "code": ", ".join(sorted({r["code"] for r in records})),
@@ -58,7 +59,7 @@ def _budget(given: Path, ckpt: dict, records: list[dict]) -> dict[str, str]:
         "budget": f"{cfg['preset']} preset, {ckpt['iteration']} iterations, "
         f"{checkpoint.samples(ckpt) / 1e6:.1f} M samples (last run {cfg['num_envs']} envs × "
         f"{cfg['steps_per_env']} steps; paper: 4096 × 24 × 2000 = 196.6 M), "
-        f"{numerics(read_sessions(given if given.is_dir() else given.parent))}",
+        f"{numerics([s for s in sessions if int(s['iteration']) < ckpt['iteration']])}",
     }
 
 

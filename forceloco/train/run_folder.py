@@ -134,7 +134,7 @@ def read_sessions(run_dir: Path) -> list[dict[str, str]]:
 
 
 def precision_of(session: dict[str, str]) -> str:
-    """ "bf16 autocast" or "fp32": what the networks of one sessions.csv row trained in."""
+    """What the networks trained in during one sessions.csv row: "bf16 autocast" or "fp32"."""
     return "bf16 autocast" if session["bf16_autocast"] == "True" else "fp32"
 
 
