@@ -50,7 +50,7 @@ def _budget(given: Path, ckpt: dict, records: list[dict]) -> dict[str, str]:
     timed = [r["wall_s"] for r in records if "wall_s" in r]
     missing = len(records) - len(timed)
     untimed = f" ({missing} of {len(records)} parts not timed)" if timed and missing else ""
-    sessions = read_sessions(given if given.is_dir() else given.parent)  # a shipped or run folder
+    sessions = read_sessions(checkpoint.resolve(given).parent)  # beside the file: a shipped or run folder
     return {
         "checkpoint": str(given),
         "code": ", ".join(sorted({r["code"] for r in records})),
