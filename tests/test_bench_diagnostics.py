@@ -1,12 +1,14 @@
 """The training diagnostics: time to walk (train for wall minutes, check along the way), the
 KL attribution of one PPO update, and the soak benchmarks (shortened)."""
 
+import csv
 import json
 from pathlib import Path
 
 import pytest
 
 from forceloco.bench import kl, time_to_walk
+from forceloco.errors import UsageError
 from forceloco.train import checkpoint
 
 CHECKPOINT = Path(__file__).resolve().parents[1] / "checkpoints" / "ours"
@@ -19,22 +21,30 @@ def test_time_to_walk_trains_for_its_minutes_and_checks_each_saved_checkpoint(tm
     def measure(minutes: float) -> dict:
         return time_to_walk.run(minutes=minutes, out=tmp_path / "run", json_path=out, label="t", **small)
 
+    def expected(minutes: float) -> list[int]:
+        """From the run's log: the first iteration past each 0.05-minute mark, each once."""
+        with (tmp_path / "run" / "metrics.csv").open() as f:
+            walls = [(int(r["iteration"]), float(r["perf/wall_min"])) for r in csv.DictReader(f)]
+        marks = [0.05 * k for k in range(1, round(minutes / 0.05) + 1)]
+        return list(dict.fromkeys(next(i for i, w in walls if w >= m - 1e-9) for m in marks))
+
     result = measure(0.15)
     rows = json.loads(out.read_text())["rows"]
-    assert rows == result["rows"] and len(rows) >= 3
-    assert [r["minutes"] for r in rows] == sorted(r["minutes"] for r in rows)
-    assert 0.1 <= rows[-1]["minutes"] <= 0.15  # training time, env construction excluded
-    assert rows[-1]["iteration"] > rows[0]["iteration"]
+    assert rows == result["rows"] and len(rows) >= 2
+    assert [r["iteration"] for r in rows] == expected(0.15)  # however long an iteration took
+    assert rows[-1]["minutes"] >= 0.15 - 0.005  # training time, env construction excluded
     assert set(rows[0]) == {"minutes", "iteration", "samples", "E_vel", "falls", "force_rmse_worst"}
     assert out.with_suffix(".png").stat().st_size > 5_000
-    # the saved checkpoints carry their training wall time: an existing run can be scored again
-    picked = time_to_walk.from_run(tmp_path / "run", minutes=0.15, every=0.05)
-    walls = [round(checkpoint.load(p["checkpoint"])["wall_s"] / 60, 2) for p in picked]
-    assert walls == sorted(set(walls)) and walls[-1] <= 0.15  # the newest one by each mark, once
-    # (in minutes to 0.01, as the rows show them: the save at a mark can land a moment past it)
+    # the saved checkpoints carry their training wall time: an existing run can be scored again,
+    # by the first checkpoint past each mark; a mark it had not reached yet gets no row
+    picked = time_to_walk.from_run(tmp_path / "run", minutes=0.25, every=0.05)
+    assert [p["iteration"] for p in picked] == [r["iteration"] for r in rows]
+    with pytest.raises(UsageError, match="no checkpoint with 1 minutes of training"):
+        time_to_walk.from_run(tmp_path / "run", minutes=2.0, every=1.0)
     # a second call continues the same run (bit for bit) and keeps the rows already checked
     longer = measure(0.25)
-    assert longer["rows"][:2] == rows[:2] and longer["rows"][-1]["minutes"] > rows[-1]["minutes"]
+    assert longer["rows"][: len(rows)] == rows and len(longer["rows"]) > len(rows)
+    assert [r["iteration"] for r in longer["rows"]] == expected(0.25)
 
 
 def test_kl_attribution_steps_one_group_at_a_time(tmp_path):

@@ -1,13 +1,13 @@
-"""Time to walk: train a preset for M minutes of wall time, saving a checkpoint every few
-minutes, then score each saved checkpoint with `forceloco check` (E_vel, falls, worst ±30 N
-force RMSE). The checks run after the training budget so that they take no CPU time from it;
+"""Time to walk: train a preset for M minutes of training wall time, saving a checkpoint every
+few minutes, then score each saved checkpoint with `forceloco check` (E_vel, falls, worst
+±30 N force RMSE). The checks run after the training budget so that they take no CPU time from it;
 each row is written to the JSON as soon as it is measured. Or score an existing run folder:
 its checkpoints record their training wall time (`wall_s`)."""
 
 from __future__ import annotations
 
 import json
-import time
+import math
 from pathlib import Path
 
 from forceloco.bench.common import machine
@@ -18,40 +18,44 @@ from forceloco.train.runner import Runner, newest_valid
 
 
 def train_for(minutes: float, every: float, run_dir: Path, preset: str, seed: int) -> list[dict]:
-    """Train until `minutes` of wall time (env construction included) have passed; save a
-    checkpoint whenever another `every` minutes have; return (minutes, iteration, samples,
-    path) of each saved checkpoint. A run folder that already holds checkpoints of this
-    benchmark is continued from its newest one (bit for bit), its clock from the training
-    wall time that checkpoint recorded."""
-    start = time.perf_counter()
+    """Train until `minutes` of training time (collect + update, the `wall_s` its checkpoints
+    record; env construction and saves excluded) have passed; save a checkpoint at the first
+    iteration boundary past each multiple of `every` minutes and at the end; return (minutes,
+    iteration, samples, path) of each saved checkpoint. A run folder that already holds
+    checkpoints of this benchmark is continued from its newest one (bit for bit), its clock
+    from the training time that checkpoint recorded."""
     if run_dir.exists() and any(run_dir.glob("model_*.pt")):
         ckpt = newest_valid(run_dir)
         runner = Runner(config_from_dict(ckpt["config"]), run_dir)
         runner.restore(ckpt)
-        offset = ckpt["wall_s"] / 60.0
     else:
         runner = Runner(preset_config(preset, seed=seed, iterations=10**9, save_interval=10**9), run_dir)
-        offset = 0.0
     logger = runner.open_logger()
     saved = []
-    mark = (offset // every + 1) * every
+    mark = _next_mark(runner.wall_s / 60.0, every)
     try:
-        while (elapsed := offset + (time.perf_counter() - start) / 60.0) < minutes:
-            if elapsed >= mark:
-                saved.append(_saved(runner, elapsed))
-                mark += every
+        while runner.wall_s / 60.0 < minutes:
             runner.iterate(logger)
+            elapsed = runner.wall_s / 60.0
+            if mark <= elapsed < minutes:
+                saved.append(_saved(runner))
+                mark = _next_mark(elapsed, every)
             print(f"\r{elapsed:6.1f} min, iteration {runner.iteration}", end="", flush=True)
     finally:
         logger.close()
-    saved.append(_saved(runner, offset + (time.perf_counter() - start) / 60.0))
+    saved.append(_saved(runner))
     print()
     return saved
 
 
+def _next_mark(elapsed: float, every: float) -> float:
+    """The first multiple of `every` after `elapsed` (both in minutes)."""
+    return (math.floor(elapsed / every + 1e-9) + 1) * every
+
+
 def from_run(run_dir: Path, minutes: float, every: float) -> list[dict]:
-    """For each multiple of `every` up to `minutes`: the newest checkpoint of `run_dir` written
-    by then (by its recorded training wall time)."""
+    """For each multiple of `every` up to `minutes`: the first checkpoint of `run_dir` that
+    had trained that long (by its recorded training wall time), each checkpoint once."""
     found = []
     for path in checkpoint.all_checkpoints(run_dir):
         ckpt = checkpoint.load(path)
@@ -59,28 +63,27 @@ def from_run(run_dir: Path, minutes: float, every: float) -> list[dict]:
             raise checkpoint.CheckpointError(f"{path} records no training wall time (wall_s)")
         found.append(
             {
-                "minutes": round(ckpt["wall_s"] / 60.0, 2),
+                "wall_min": ckpt["wall_s"] / 60.0,
                 "iteration": ckpt["iteration"],
                 "samples": ckpt["samples"],
                 "checkpoint": str(path),
             }
         )
+    found.sort(key=lambda row: row["wall_min"])
     picked: list[dict] = []
-    mark = every
-    while mark <= minutes + 1e-9:
-        before = [row for row in found if row["minutes"] <= mark]
-        if before and (not picked or before[-1] is not picked[-1]):
-            picked.append(before[-1])
-        mark += every
+    for k in range(1, math.floor(minutes / every + 1e-9) + 1):
+        after = [row for row in found if row["wall_min"] >= k * every - 1e-9]
+        if after and (not picked or after[0] is not picked[-1]):
+            picked.append(after[0])
     if not picked:
-        raise UsageError(f"{run_dir} has no checkpoint within its first {every:g} minutes")
-    return picked
+        raise UsageError(f"{run_dir} has no checkpoint with {every:g} minutes of training")
+    return [{"minutes": round(row.pop("wall_min"), 2), **row} for row in picked]
 
 
-def _saved(runner: Runner, minutes: float) -> dict:
+def _saved(runner: Runner) -> dict:
     path = runner.save()
     return {
-        "minutes": round(minutes, 2),
+        "minutes": round(runner.wall_s / 60.0, 2),
         "iteration": runner.iteration,
         "samples": runner.samples,
         "checkpoint": str(path),
