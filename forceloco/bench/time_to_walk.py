@@ -69,12 +69,11 @@ def from_run(run_dir: Path, minutes: float, every: float) -> list[dict]:
                 "checkpoint": str(path),
             }
         )
-    found.sort(key=lambda row: row["wall_min"])
-    picked: list[dict] = []
+    picked: list[dict] = []  # oldest first, so by training time too (it only grows)
     for k in range(1, math.floor(minutes / every + 1e-9) + 1):
-        after = [row for row in found if row["wall_min"] >= k * every - 1e-9]
-        if after and (not picked or after[0] is not picked[-1]):
-            picked.append(after[0])
+        first = next((row for row in found if row["wall_min"] >= k * every - 1e-9), None)
+        if first is not None and (not picked or first is not picked[-1]):
+            picked.append(first)
     if not picked:
         raise UsageError(f"{run_dir} has no checkpoint with {every:g} minutes of training")
     return [{"minutes": round(row.pop("wall_min"), 2), **row} for row in picked]
