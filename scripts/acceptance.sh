@@ -42,9 +42,10 @@ if [ ! -f "$OUT/survival/summary.json" ]; then  # written last
     --survival-robots "$SURVIVAL_ROBOTS" --seconds "$SURVIVAL_SECONDS" --friction-cone "$cone" \
     --out "$OUT/survival" --no-progress
 fi
-if [ ! -f "$OUT/spread/spread.json" ]; then
+if [ ! -f "$OUT/spread/spread.json" ]; then  # refused when $RUN lacks some of the five: say so, go on
   "$BIN/python" scripts/checkpoint_spread.py "$RUN" "$OUT/spread" --last 5 --survival-robots "$SPREAD_ROBOTS" \
     --survival-seconds "$SURVIVAL_SECONDS" --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS" \
-    --force-robots "$FORCE_ROBOTS" --force-seconds "$FORCE_SECONDS" --friction-cone "$cone"
+    --force-robots "$FORCE_ROBOTS" --force-seconds "$FORCE_SECONDS" --friction-cone "$cone" ||
+    echo "the spread is not measured: rerun this script where $RUN holds its last five checkpoints" >&2
 fi
 echo "wrote $OUT"

@@ -20,12 +20,33 @@ from forceloco.eval.controller import Controller
 from forceloco.eval.settings import CheckSettings
 from forceloco.robot import go1
 from forceloco.train import checkpoint
+from forceloco.train.config import config_from_dict
+
+
+def last_saved(run: Path, last: int) -> list[Path]:
+    """The run's last `last` checkpoints of its save schedule (every `save_interval` iterations
+    and its newest), oldest first. Raises ValueError naming those the folder lacks (a run
+    carried to another machine by `scripts/campaign_state.sh` keeps only its newest)."""
+    found = {checkpoint.iteration_of(p): p for p in checkpoint.all_checkpoints(run)}
+    newest = max(found)
+    interval = config_from_dict(json.loads((run / "config.json").read_text())).save_interval
+    schedule = sorted({*range(interval, newest + 1, interval), newest})[-last:]
+    missing = [i for i in schedule if i not in found]
+    if missing:
+        present = next((k for k, i in enumerate(reversed(schedule)) if i in missing), len(schedule))
+        raise ValueError(
+            f"{run} lacks {len(missing)} of its last {len(schedule)} saved checkpoints "
+            f"({', '.join(f'model_{i}.pt' for i in missing)}): measure the spread where the run "
+            f"trained, or pass --last {present}"
+        )
+    return [found[i] for i in schedule]
 
 
 def spread(run: Path, last: int, survival: protocols.Settings, settings: CheckSettings) -> list[dict]:
-    """`check` (`settings`) and Table IV survival (`survival`) of each of the run's last checkpoints."""
+    """`check` (`settings`) and Table IV survival (`survival`) of each of the run's last `last`
+    saved checkpoints (`last_saved`)."""
     rows = []
-    for path in checkpoint.all_checkpoints(run)[-last:]:
+    for path in last_saved(run, last):
         figures = check(path, settings, progress=False)
         controller = Controller.load(path)
         rates = protocols.survival(controller.variant, controller, survival)["summary"][controller.variant]
@@ -57,8 +78,12 @@ def main() -> None:
     parser.add_argument("--survival-seconds", type=float, default=protocols.Settings.seconds)
     parser.add_argument("--friction-cone", choices=get_args(go1.FrictionCone), default=go1.FRICTION_CONE)
     args = parser.parse_args()
-    if not checkpoint.all_checkpoints(args.run):
-        parser.error(f"no model_<iter>.pt in {args.run}: give a run folder")
+    if not checkpoint.all_checkpoints(args.run) or not (args.run / "config.json").is_file():
+        parser.error(f"no model_<iter>.pt and config.json in {args.run}: give a run folder")
+    try:
+        last_saved(args.run, args.last)
+    except ValueError as error:
+        parser.error(str(error))
     args.out.mkdir(parents=True, exist_ok=True)
     cone = args.friction_cone
     settings = CheckSettings(

@@ -208,8 +208,20 @@ def test_checkpoint_spread_tables_a_run_without_a_force_estimate(tmp_path):
     # a folder without checkpoints is refused, not tabled empty
     missing = [sys.executable, str(script), str(tmp_path / "none"), str(tmp_path / "s2")]
     refused = subprocess.run(missing, capture_output=True, text=True)
-    assert refused.returncode == 2 and "no model_<iter>.pt in" in refused.stderr
+    assert refused.returncode == 2 and "no model_<iter>.pt and config.json in" in refused.stderr
     assert not (tmp_path / "s2").exists()
+    # so is a run that lost saved checkpoints (carried elsewhere with its newest only): a
+    # shorter table would pass for the spread of the last two
+    (run / "model_1.pt").unlink()
+    partial = subprocess.run(
+        [sys.executable, str(script), str(run), str(tmp_path / "s3"), *args[2:]],
+        capture_output=True,
+        text=True,
+    )
+    assert (
+        partial.returncode == 2 and "lacks 1 of its last 2 saved checkpoints (model_1.pt)" in partial.stderr
+    )
+    assert "--last 1" in partial.stderr and not (tmp_path / "s3").exists()
 
 
 def test_push_by_yaw_bins_falls_by_heading_off_the_world_axes(smoke_run, tmp_path):
