@@ -42,10 +42,12 @@ if [ ! -f "$OUT/survival/summary.json" ]; then  # written last
     --survival-robots "$SURVIVAL_ROBOTS" --seconds "$SURVIVAL_SECONDS" --friction-cone "$cone" \
     --out "$OUT/survival" --no-progress
 fi
-if [ ! -f "$OUT/spread/spread.json" ]; then  # refused when $RUN lacks some of the five: say so, go on
+if [ ! -f "$OUT/spread/spread.json" ]; then  # refused (exit 2) when $RUN lacks some of the five: say so, go on
+  rc=0
   "$BIN/python" scripts/checkpoint_spread.py "$RUN" "$OUT/spread" --last 5 --survival-robots "$SPREAD_ROBOTS" \
     --survival-seconds "$SURVIVAL_SECONDS" --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS" \
-    --force-robots "$FORCE_ROBOTS" --force-seconds "$FORCE_SECONDS" --friction-cone "$cone" ||
-    echo "the spread is not measured: rerun this script where $RUN holds its last five checkpoints" >&2
+    --force-robots "$FORCE_ROBOTS" --force-seconds "$FORCE_SECONDS" --friction-cone "$cone" || rc=$?
+  [ "$rc" -ne 2 ] || echo "the spread is not measured: rerun this script where $RUN holds its last five checkpoints" >&2
+  [ "$rc" -eq 0 ] || [ "$rc" -eq 2 ] || exit "$rc"
 fi
 echo "wrote $OUT"

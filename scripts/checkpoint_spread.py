@@ -42,11 +42,10 @@ def last_saved(run: Path, last: int) -> list[Path]:
     return [found[i] for i in schedule]
 
 
-def spread(run: Path, last: int, survival: protocols.Settings, settings: CheckSettings) -> list[dict]:
-    """`check` (`settings`) and Table IV survival (`survival`) of each of the run's last `last`
-    saved checkpoints (`last_saved`)."""
+def spread(paths: list[Path], survival: protocols.Settings, settings: CheckSettings) -> list[dict]:
+    """`check` (`settings`) and Table IV survival (`survival`) of each checkpoint in `paths`."""
     rows = []
-    for path in last_saved(run, last):
+    for path in paths:
         figures = check(path, settings, progress=False)
         controller = Controller.load(path)
         rates = protocols.survival(controller.variant, controller, survival)["summary"][controller.variant]
@@ -81,7 +80,7 @@ def main() -> None:
     if not checkpoint.all_checkpoints(args.run) or not (args.run / "config.json").is_file():
         parser.error(f"no model_<iter>.pt and config.json in {args.run}: give a run folder")
     try:
-        last_saved(args.run, args.last)
+        paths = last_saved(args.run, args.last)
     except ValueError as error:
         parser.error(str(error))
     args.out.mkdir(parents=True, exist_ok=True)
@@ -99,7 +98,7 @@ def main() -> None:
         friction_cone=cone,
         progress=False,
     )
-    rows = spread(args.run, args.last, survival, settings)
+    rows = spread(paths, survival, settings)
     summary = {
         key: {"min": float(np.min(v)), "max": float(np.max(v))}
         for key, v in (
