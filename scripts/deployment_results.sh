@@ -27,6 +27,8 @@ now = checkpoint.source(Path(sys.argv[1]))["sha256"]
 for name in sys.argv[3:]:
     path = Path(sys.argv[2]) / name
     saved = json.loads(path.read_text()) if path.is_file() else {}
+    if not isinstance(saved, dict):  # an older layout (a bare list of trials): made again
+        saved = {}
     if not (saved.get("complete", True) and (saved.get("source") or {}).get("sha256") == now):
         print(name)
 PY

@@ -23,6 +23,7 @@ from forceloco.env import layout
 from forceloco.eval import rollout
 from forceloco.eval.controller import Controller
 from forceloco.robot import go1
+from forceloco.train import checkpoint
 
 sys.path.insert(0, str(Path(__file__).parent))  # the sustained-push options are push_by_yaw.py's
 from push_by_yaw import push_parser, quartiles
@@ -73,7 +74,7 @@ def falls_by_command(
     near = since < NEAR_CHANGE_S
     estimate = res.traces["estimate"][round(SETTLED_S / go1.CONTROL_DT) :, 0]
     return {
-        "checkpoint": str(ckpt),
+        "source": checkpoint.source(ckpt),  # the file measured and its SHA-256
         "force_base_n": force.tolist(),
         "friction_cone": cone,
         "true_estimates": true_estimates,
@@ -97,7 +98,8 @@ def main() -> None:
         a.checkpoint, np.array(a.force), a.robots, a.seconds, a.friction_cone, a.seed, a.true_estimates
     )
     print(
-        f"{r['checkpoint']}{' (true v, ξ)' if a.true_estimates else ''}: {a.force} N base frame, walking, "
+        f"{r['source']['checkpoint']}{' (true v, ξ)' if a.true_estimates else ''}: "
+        f"{a.force} N base frame, walking, "
         f"{a.friction_cone} cone, {a.robots} robots × {a.seconds:g} s: {100 * r['fell']:.1f} % fell"
     )
     if r["fall_time_s"]:

@@ -23,6 +23,7 @@ from forceloco.env.spatial import quat_to_rotmat, yaw
 from forceloco.eval import rollout
 from forceloco.eval.controller import Controller
 from forceloco.robot import go1
+from forceloco.train import checkpoint
 
 BIN_DEG = 9.0  # five bins from 0° (along a world axis) to 45° (diagonal)
 SETTLED_S = 1.0  # the estimate is averaged from this long after the onset
@@ -110,7 +111,7 @@ def push_by_yaw(
             {"off_axis_deg": [float(low), float(low + BIN_DEG)], "robots": int(members.sum()), "fell": rate}
         )
     return {
-        "checkpoint": str(ckpt),
+        "source": checkpoint.source(ckpt),  # the file measured and its SHA-256
         "force_base_n": force.tolist(),
         "friction_cone": cone,
         "true_estimates": true_estimates,
@@ -145,7 +146,8 @@ def main() -> None:
         a.true_estimates,
     )
     print(
-        f"{result['checkpoint']}{' (true v, ξ)' if a.true_estimates else ''}: {a.force} N base frame "
+        f"{result['source']['checkpoint']}{' (true v, ξ)' if a.true_estimates else ''}: "
+        f"{a.force} N base frame "
         f"from {a.onset_s:g} s, {a.friction_cone} cone, friction {result['friction']:g}, "
         f"{a.robots} robots × {a.seconds:g} s: {100 * result['fell']:.1f} % fell"
     )

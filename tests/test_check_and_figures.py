@@ -252,6 +252,7 @@ def test_push_by_yaw_bins_falls_by_heading_off_the_world_axes(smoke_run, tmp_pat
     assert data["friction_cone"] == "elliptic" and data["onset_s"] == 0.2
     assert [b["off_axis_deg"][0] for b in data["by_off_axis_yaw"]] == [0.0, 9.0, 18.0, 27.0, 36.0]
     assert sum(b["robots"] for b in data["by_off_axis_yaw"]) == 6
+    assert data["source"] == checkpoint.source(smoke_run)  # the file measured, for tests/test_provenance.py
 
 
 def test_falls_by_command_times_falls_from_the_last_command_change(smoke_run, tmp_path):
@@ -279,3 +280,4 @@ def test_falls_by_command_times_falls_from_the_last_command_change(smoke_run, tm
     data = json.loads(out.read_text())
     assert data["robots"] == 4 and data["force_base_n"] == [0.0, 0.0, 60.0]
     assert 0.0 <= data["fell"] <= 1.0 and len(data["mean_estimate_n"]) == 3
+    assert data["source"] == checkpoint.source(smoke_run)

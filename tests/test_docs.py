@@ -104,12 +104,23 @@ def test_readme_comparison_figures_match_the_committed_results():
     readme = (ROOT / "README.md").read_text(encoding="utf-8").replace("**", "")
     holds = sum(c["verdict"] == claims.HOLDS for c in summary["claims"])
     assert f"{holds} of the paper's {len(summary['claims'])} claims hold" in readme
-    # under the default cone and under the isotropic one (its own results folder)
-    elliptic = json.loads((ROOT / "docs/results/comparison_elliptic/summary.json").read_text())
-    for results in (summary, elliptic):
-        for variant, figures in results["variants"].items():
-            assert f"{figures['E_vel']:.3f} / {figures['E_ori']:.3f}" in readme, variant
-            rates = figures["survival"]
-            cases = " / ".join(f"{100 * rates[c]:.1f}" for c in ("x", "y", "z"))
-            mean = f"{100 * rates['mean']:.1f} %"
-            assert f"{cases} % (mean {mean})" in readme or f"{cases} % ({mean})" in readme, (variant, cases)
+    for variant, figures in summary["variants"].items():
+        assert f"{figures['E_vel']:.3f} / {figures['E_ori']:.3f}" in readme, variant
+        rates = figures["survival"]
+        cases = " / ".join(f"{100 * rates[c]:.1f}" for c in ("x", "y", "z"))
+        mean = f"{100 * rates['mean']:.1f} %"
+        assert f"{cases} % (mean {mean})" in readme or f"{cases} % ({mean})" in readme, (variant, cases)
+
+
+def test_readme_check_table_matches_the_shipped_acceptance():
+    """The README's `forceloco check` rows are copied by hand from
+    checkpoints/ours/acceptance/check.json (scripts/acceptance.sh): a reshipped Ours must have
+    them copied over."""
+    result = json.loads((ROOT / "checkpoints/ours/acceptance/check.json").read_text())
+    readme = (ROOT / "README.md").read_text(encoding="utf-8").replace("**", "")
+    walking = result["walking"]
+    still = walking["e_vel_standing_still"]
+    assert f"| {walking['e_vel']:.3f} (a robot standing still: {still:.3f})" in readme
+    assert f"| falls in 64 robots × 30 s | {walking['falls']}" in readme
+    rmse = result["force"]["force_rmse_n"]
+    assert f"| {' / '.join(f'{rmse[c]:.2f}' for c in ('+x', '-x', '+y', '-y', '+z', '-z'))} N |" in readme

@@ -86,6 +86,9 @@ def replace_while_training(tmp: Path, seen: dict):
 def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
     # the script is overwritten while it trains: the running campaign goes on to the end
     seen: dict = {}
+    old_leash = tmp_path / "results" / "leash_guidance" / "summary.json"
+    old_leash.parent.mkdir(parents=True)
+    old_leash.write_text("[]")  # the layout before results named their source: made again
     first = reproduce(tmp_path, while_running=replace_while_training(tmp_path, seen))
     assert first.returncode == 0, first.stderr[-3000:]
     assert seen == {"oracle trained before ours shipped": True}  # checkpoints/ never mixes recipes
