@@ -88,10 +88,13 @@ def test_the_training_friction_cone_travels_to_the_sim_to_sim_training_side(tmp_
     from forceloco.train import checkpoint
 
     ckpt = checkpoint.load(checkpoint.resolve(SHIPPED))
-    ckpt["config"]["env"]["friction_cone"] = "elliptic"
-    checkpoint.write(tmp_path / "model.pt", ckpt)
-    module, spec = load_module(tmp_path / "model.pt")
-    assert spec["friction_cone"] == "elliptic" and load_module(SHIPPED)[1]["friction_cone"] == "pyramidal"
+    specs = {}
+    for cone in ("pyramidal", "elliptic"):  # the shipped checkpoint's own cone is one of them
+        ckpt["config"]["env"]["friction_cone"] = cone
+        checkpoint.write(tmp_path / f"{cone}.pt", ckpt)
+        module, specs[cone] = load_module(tmp_path / f"{cone}.pt")  # the elliptic one is kept
+    assert {cone: spec["friction_cone"] for cone, spec in specs.items()} == {c: c for c in specs}
+    spec = specs["elliptic"]
     runtime = Runtime(onnx_bytes(module), spec)
     cones = {}
 
