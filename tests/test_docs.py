@@ -97,11 +97,16 @@ def test_relative_links_resolve(doc: Path):
     assert not broken, f"broken links in {doc.relative_to(ROOT)}:\n" + "\n".join(broken)
 
 
+def readme_figures() -> str:
+    """The README's text without bold markers, as its figures are compared to results."""
+    return (ROOT / "README.md").read_text(encoding="utf-8").replace("**", "")
+
+
 def test_readme_comparison_figures_match_the_committed_results():
     """The README's comparison table and claim count are copied by hand from
     docs/results/comparison/summary.json: a rerun of the evaluation must be copied over."""
     summary = json.loads((ROOT / "docs/results/comparison/summary.json").read_text())
-    readme = (ROOT / "README.md").read_text(encoding="utf-8").replace("**", "")
+    readme = readme_figures()
     holds = sum(c["verdict"] == claims.HOLDS for c in summary["claims"])
     assert f"{holds} of the paper's {len(summary['claims'])} claims hold" in readme
     for variant, figures in summary["variants"].items():
@@ -117,7 +122,7 @@ def test_readme_check_table_matches_the_shipped_acceptance():
     checkpoints/ours/acceptance/check.json (scripts/acceptance.sh): a reshipped Ours must have
     them copied over."""
     result = json.loads((ROOT / "checkpoints/ours/acceptance/check.json").read_text())
-    readme = (ROOT / "README.md").read_text(encoding="utf-8").replace("**", "")
+    readme = readme_figures()
     walking = result["walking"]
     still = walking["e_vel_standing_still"]
     assert f"| {walking['e_vel']:.3f} (a robot standing still: {still:.3f})" in readme
