@@ -2,7 +2,7 @@
 checkpoints of a run folder, written as JSON and a Markdown table beside the shipped one.
 
 python scripts/checkpoint_spread.py logs/ours_cpu_s1 checkpoints/ours/spread --last 5 \
-    [--survival-robots 1024] [--friction-cone elliptic]
+    [--survival-robots 1024] [--friction-cone {pyramidal,elliptic}]  (default: the run's own cone)
 """
 
 from __future__ import annotations
@@ -75,7 +75,9 @@ def main() -> None:
     parser.add_argument("--force-robots", type=int, default=CheckSettings.force_robots, help="check")
     parser.add_argument("--force-seconds", type=float, default=CheckSettings.force_seconds, help="check")
     parser.add_argument("--survival-seconds", type=float, default=protocols.Settings.seconds)
-    parser.add_argument("--friction-cone", choices=get_args(go1.FrictionCone), default=go1.FRICTION_CONE)
+    parser.add_argument(
+        "--friction-cone", choices=get_args(go1.FrictionCone), default=None, help="default: the run's own"
+    )
     args = parser.parse_args()
     if not checkpoint.all_checkpoints(args.run) or not (args.run / "config.json").is_file():
         parser.error(f"no model_<iter>.pt and config.json in {args.run}: give a run folder")
@@ -84,7 +86,8 @@ def main() -> None:
     except ValueError as error:
         parser.error(str(error))
     args.out.mkdir(parents=True, exist_ok=True)
-    cone = args.friction_cone
+    trained = config_from_dict(json.loads((args.run / "config.json").read_text())).env.friction_cone
+    cone = args.friction_cone or trained
     settings = CheckSettings(
         robots=args.robots,
         seconds=args.seconds,
@@ -112,7 +115,7 @@ def main() -> None:
         "run": str(args.run),
         "survival_robots": args.survival_robots,
         "survival_seconds": args.survival_seconds,
-        "friction_cone": args.friction_cone,
+        "friction_cone": cone,
         "rows": rows,
         "spread": summary,
     }

@@ -6,7 +6,7 @@ timed from the last change of its velocity command before it, with the size of t
 and the base tilt just before the fall (an overturn ends the episode at 60°); beside them
 the robots' mean force estimate. Prints a summary and writes JSON.
 
-python scripts/falls_by_command.py checkpoints/ours --force 0 0 80 [--friction-cone elliptic] \
+python scripts/falls_by_command.py checkpoints/ours --force 0 0 80 [--friction-cone pyramidal] \
     [--true-estimates] [--robots 256] [--seconds 30] [--seed 0] [--json out.json]
 """
 
@@ -53,9 +53,17 @@ def last_change(commands: np.ndarray, step: int) -> int:
 
 
 def falls_by_command(
-    ckpt: Path, force: np.ndarray, robots: int, seconds: float, cone: str, seed: int, true_estimates: bool
+    ckpt: Path,
+    force: np.ndarray,
+    robots: int,
+    seconds: float,
+    cone: str | None,
+    seed: int,
+    true_estimates: bool,
 ) -> dict:
+    """`cone`: None for the one the checkpoint trained on."""
     controller = Controller.load(ckpt, true_estimates=true_estimates)
+    cone = cone or controller.friction_cone
     env = forceloco.make_env(robots, seed=seed, mode="eval", friction_cone=cone)
     env.reset()
     env.set_force(force)
@@ -100,7 +108,7 @@ def main() -> None:
     print(
         f"{r['source']['checkpoint']}{' (true v, ξ)' if a.true_estimates else ''}: "
         f"{a.force} N base frame, walking, "
-        f"{a.friction_cone} cone, {a.robots} robots × {a.seconds:g} s: {100 * r['fell']:.1f} % fell"
+        f"{r['friction_cone']} cone, {a.robots} robots × {a.seconds:g} s: {100 * r['fell']:.1f} % fell"
     )
     if r["fall_time_s"]:
         print("  fall time, s (min, quartiles, max):", np.round(r["fall_time_s"], 2).tolist())

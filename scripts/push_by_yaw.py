@@ -5,7 +5,7 @@ force; their falls are binned by the initial yaw off the nearest world axis, bec
 pyramidal friction cone holds μN along the world axes but μN/√2 at 45° to them
 (docs/physics.md#friction-cone). Prints a table and writes JSON.
 
-python scripts/push_by_yaw.py checkpoints/ours --force 80 0 0 [--friction-cone elliptic] \
+python scripts/push_by_yaw.py checkpoints/ours --force 80 0 0 [--friction-cone pyramidal] \
     [--onset-s 1] [--friction 0.85] [--true-estimates] [--robots 512] [--seconds 15] [--json out.json]
 """
 
@@ -55,7 +55,9 @@ def push_parser(doc: str, force: list[float], robots: int, seconds: float) -> ar
     parser.add_argument("--force", type=float, nargs=3, default=force, help="base frame, N")
     parser.add_argument("--robots", type=int, default=robots)
     parser.add_argument("--seconds", type=float, default=seconds)
-    parser.add_argument("--friction-cone", choices=get_args(go1.FrictionCone), default=go1.FRICTION_CONE)
+    parser.add_argument(
+        "--friction-cone", choices=get_args(go1.FrictionCone), default=None, help="default: its training cone"
+    )
     parser.add_argument(
         "--true-estimates", action="store_true", help="the actor gets the simulator's v and ξ"
     )
@@ -76,12 +78,14 @@ def push_by_yaw(
     robots: int,
     seconds: float,
     onset_s: float,
-    cone: str,
+    cone: str | None,
     friction: float | None,
     seed: int,
     true_estimates: bool = False,
 ) -> dict:
+    """`cone`: None for the one the checkpoint trained on."""
     controller = Controller.load(ckpt, true_estimates=true_estimates)
+    cone = cone or controller.friction_cone
     env = forceloco.make_env(robots, seed=seed, mode="eval", friction_cone=cone)
     env.reset()
     if friction is not None:
@@ -148,7 +152,7 @@ def main() -> None:
     print(
         f"{result['source']['checkpoint']}{' (true v, ξ)' if a.true_estimates else ''}: "
         f"{a.force} N base frame "
-        f"from {a.onset_s:g} s, {a.friction_cone} cone, friction {result['friction']:g}, "
+        f"from {a.onset_s:g} s, {result['friction_cone']} cone, friction {result['friction']:g}, "
         f"{a.robots} robots × {a.seconds:g} s: {100 * result['fell']:.1f} % fell"
     )
     for b in result["by_off_axis_yaw"]:

@@ -159,6 +159,36 @@ def test_check_walks_at_the_requested_friction(smoke_run, monkeypatch):
         CheckSettings(force_seconds=1.5)  # no sample would be left for the RMSE
 
 
+def test_check_and_play_run_a_checkpoint_on_the_cone_it_trained_on(smoke_run, tmp_path, monkeypatch, capsys):
+    """Without --friction-cone, check builds its walking and force envs on the checkpoint's
+    training cone (and says so), `play` too; the flag overrides it."""
+    import dataclasses
+
+    import forceloco
+    from forceloco.render.play import load_policy
+
+    ckpt = checkpoint.load(checkpoint.latest(smoke_run))
+    ckpt["config"]["env"]["friction_cone"] = "elliptic"
+    elliptic = tmp_path / "elliptic.pt"
+    checkpoint.write(elliptic, ckpt)
+    built, original = [], forceloco.make_env
+
+    def record(*args, **kwargs):
+        built.append(kwargs.get("friction_cone"))
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(forceloco, "make_env", record)
+    quick = CheckSettings(robots=1, seconds=0.1, force_robots=1, force_seconds=2.1)
+    assert check.check(elliptic, quick)["friction_cone"] == "elliptic" and built == ["elliptic"] * 2
+    assert "(ours, elliptic friction cone, as trained)" in capsys.readouterr().out
+    built.clear()
+    pyramidal = check.check(elliptic, dataclasses.replace(quick, friction_cone="pyramidal"))
+    assert pyramidal["friction_cone"] == "pyramidal" and built == ["pyramidal"] * 2
+    assert "(ours, pyramidal friction cone)" in capsys.readouterr().out
+    assert load_policy(str(elliptic), 0)[1] == "elliptic"
+    assert load_policy("random", 0)[1] == "pyramidal"
+
+
 def test_check_exits_1_when_a_check_fails_and_validates_json_first(smoke_run, tmp_path):
     out = tmp_path / "check.json"
     with pytest.raises(SystemExit) as failed:  # a 3-iteration smoke policy neither walks nor estimates

@@ -161,6 +161,31 @@ def test_resume_counts_a_setting_newer_than_the_part_at_its_default(smoke_checkp
     assert json.loads(part.read_text())["settings"]["friction_cone"] == "elliptic"
 
 
+def test_evaluate_runs_on_the_cone_the_checkpoints_trained_on(smoke_checkpoints, tmp_path):
+    """Without --friction-cone the protocols run on the checkpoints' own cone, and the report's
+    command names it; checkpoints of different cones need the flag."""
+    from forceloco.errors import UsageError
+
+    s = protocols.Settings(robots=1, survival_robots=1, seconds=0.2, progress=False)
+    ckpt = checkpoint.load(smoke_checkpoints["dr"])
+    assert checkpoint.friction_cone(ckpt) == "pyramidal"  # the smoke preset's
+    ckpt["config"]["env"]["friction_cone"] = "elliptic"
+    elliptic = tmp_path / "dr_elliptic.pt"
+    checkpoint.write(elliptic, ckpt)
+    out = tmp_path / "eval"
+    evaluate({"dr": elliptic}, ["survival"], s, out)
+    assert json.loads((out / "survival" / "dr.json").read_text())["settings"]["friction_cone"] == "elliptic"
+    assert "--friction-cone elliptic" in (out / "report.md").read_text()
+    both = {"ours": smoke_checkpoints["ours"], "dr": elliptic}
+    with pytest.raises(UsageError, match=r"different friction cones \(ours: pyramidal, dr: elliptic\)"):
+        evaluate(both, ["survival"], s, tmp_path / "mixed")
+    evaluate(both, ["survival"], dataclasses.replace(s, friction_cone="pyramidal"), tmp_path / "mixed")
+    mixed = json.loads((tmp_path / "mixed" / "survival" / "dr.json").read_text())
+    assert mixed["settings"]["friction_cone"] == "pyramidal"
+    del ckpt["config"]["env"]["friction_cone"]  # a config from before the setting
+    assert checkpoint.friction_cone(ckpt) == "pyramidal"
+
+
 def test_survival_by_force_sign_splits_the_robots_of_a_case():
     fell = np.array([True, False, False, True, True])
     sign = np.array([1.0, 1.0, -1.0, -1.0, -1.0])
@@ -243,7 +268,11 @@ def test_a_protocol_reads_exactly_the_settings_it_declares(smoke_checkpoints, na
     """What `--resume` compares (`Protocol.settings`) is what the protocol reads: a setting
     read but not declared would let a resumed evaluation keep stale numbers."""
     protocol, ctl = protocols.PROTOCOLS[name], Controller.load(smoke_checkpoints["ours"])
-    s = _Recording(protocols.Settings(robots=1, survival_robots=1, seconds=0.2, progress=False))
+    s = _Recording(
+        protocols.Settings(
+            robots=1, survival_robots=1, seconds=0.2, progress=False, friction_cone="pyramidal"
+        )
+    )
     protocol.part("ours", ctl, s)
     assert s.read - {"progress"} == set(protocol.settings(protocols.Settings()))
 
@@ -251,7 +280,7 @@ def test_a_protocol_reads_exactly_the_settings_it_declares(smoke_checkpoints, na
 def test_batched_sweep_matches_single_condition(smoke_checkpoints):
     """A condition inside the 63-condition batch gives the numbers it gives alone (same seed)."""
     ctl = Controller.load(smoke_checkpoints["ours"])
-    s = protocols.Settings(robots=1, seconds=0.5, progress=False)
+    s = protocols.Settings(robots=1, seconds=0.5, progress=False, friction_cone="pyramidal")
     conditions = protocols.sweep_conditions("xyz")
     full = protocols._sweep(ctl, conditions, s)
     k = 30  # y-axis, −50 + 5·(30 − 21) = −5 N
@@ -294,8 +323,8 @@ def test_bad_input_is_one_clear_line(smoke_checkpoints, capsys):
 
 
 def test_friction_diagnostic_reaches_every_protocol_env():
-    plain = protocols._eval_env(2, protocols.Settings())
-    slippery = protocols._eval_env(2, protocols.Settings(friction=0.3))
+    plain = protocols._eval_env(2, protocols.Settings(friction_cone="pyramidal"))
+    slippery = protocols._eval_env(2, protocols.Settings(friction_cone="pyramidal", friction=0.3))
     feet = plain.backend._contact_geoms
     np.testing.assert_allclose(plain.backend._friction[:, feet, 0], 0.7)  # §IV-B
     np.testing.assert_allclose(slippery.backend._friction[:, feet, 0], 0.3)

@@ -60,7 +60,9 @@ def test_check_and_the_protocols_run_on_the_warp_backend(tmp_path):
     quick = CheckSettings(robots=2, seconds=0.2, force_robots=1, force_seconds=2.1, backend="warp")
     result = check.check(ckpt, quick, progress=False)
     assert result["walking"]["falls"] >= 0
-    settings = protocols.Settings(survival_robots=1, seconds=0.1, progress=False, backend="warp")
+    settings = protocols.Settings(
+        survival_robots=1, seconds=0.1, progress=False, backend="warp", friction_cone="pyramidal"
+    )
     ctl = Controller.load(ckpt)
     rates = protocols.survival("ours", ctl, settings)["summary"]["ours"]
     assert 0.0 <= rates["mean"] <= 1.0

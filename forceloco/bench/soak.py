@@ -67,6 +67,7 @@ def env_soak(env_steps: int, num_envs: int = 1024, force_max: float = 140.0, see
         mode="train",
         commands=env_cfg.commands,
         randomization=env_cfg.randomization,
+        friction_cone=env_cfg.friction_cone,
         disturbances={"force_max": force_max},
     )
     obs = env.reset()

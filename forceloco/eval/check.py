@@ -16,7 +16,7 @@ import numpy as np
 import forceloco
 from forceloco.eval import metrics, rollout
 from forceloco.eval.controller import Controller
-from forceloco.eval.settings import SETTLE_S, CheckSettings
+from forceloco.eval.settings import SETTLE_S, CheckSettings, friction_cone
 from forceloco.train import checkpoint
 
 WALK_E_VEL_MAX = 0.2
@@ -116,7 +116,8 @@ def check(
     CheckSettings for the diagnostics `true_estimates` and `friction`)."""
     true_estimates, friction, robots, seconds = s.true_estimates, s.friction, s.robots, s.seconds
     controller = Controller.load(path, true_estimates=true_estimates)
-    physics = {"backend": s.backend, "device": s.device, "friction_cone": s.friction_cone}
+    cone = friction_cone(s.friction_cone, {controller.variant: controller.friction_cone})
+    physics = {"backend": s.backend, "device": s.device, "friction_cone": cone}
     walk = walking(controller, robots, seconds, s.seed, friction, progress, physics)
     est = force(controller, s.force_robots, s.force_seconds, s.seed, progress, physics)
     rmse = est["force_rmse_n"]
@@ -127,7 +128,7 @@ def check(
         "variant": controller.variant,
         "true_estimates": true_estimates,
         "walking_friction": friction,
-        "friction_cone": s.friction_cone,
+        "friction_cone": cone,
         "walking": walk,
         "force": est,
         "pass": {
@@ -136,8 +137,8 @@ def check(
         },
     }
     given = ", actor given the simulator's v and ξ" if true_estimates else ""
-    cone = "" if s.friction_cone == DEFAULTS.friction_cone else f", {s.friction_cone} friction cone"
-    print(f"checkpoint {controller.source} ({controller.variant}{given}{cone})")
+    trained = "" if cone != controller.friction_cone else ", as trained"
+    print(f"checkpoint {controller.source} ({controller.variant}{given}, {cone} friction cone{trained})")
     print(
         f"  walking ({robots} robots, {seconds:.0f} s, full command ranges"
         f"{'' if friction is None else f', friction {friction:g}'}): "

@@ -8,6 +8,7 @@ import numpy as np
 import torch
 
 from forceloco.nets.actor_critic import ActorCritic
+from forceloco.robot import go1
 from forceloco.train import checkpoint
 from forceloco.train.average import policy_weights
 
@@ -15,13 +16,22 @@ from forceloco.train.average import policy_weights
 class Controller:
     """Maps the env's observation dict to deterministic actions (and [v̂; ξ̂] if estimated)."""
 
-    def __init__(self, policy: ActorCritic, source: str = "", true_estimates: bool = False):
+    def __init__(
+        self,
+        policy: ActorCritic,
+        source: str = "",
+        true_estimates: bool = False,
+        friction_cone: go1.FrictionCone = go1.FRICTION_CONE,
+    ):
         """`true_estimates`: feed the actor the simulator's v and ξ instead of the estimated
-        ones (a diagnostic that separates estimation errors from policy errors)."""
+        ones (a diagnostic that separates estimation errors from policy errors);
+        `friction_cone`: the feet-floor cone the policy trained on, which evaluations use
+        unless told otherwise."""
         self.policy = policy.eval()
         self.variant = policy.variant
         self.source = source
         self.true_estimates = true_estimates
+        self.friction_cone = friction_cone
 
     @classmethod
     def load(cls, path: Path, variant: str | None = None, true_estimates: bool = False) -> Controller:
@@ -32,7 +42,7 @@ class Controller:
         """A controller from a loaded (checked) checkpoint dict."""
         policy = ActorCritic(ckpt["variant"])
         policy.load_state_dict(policy_weights(ckpt))
-        return cls(policy, source=source, true_estimates=true_estimates)
+        return cls(policy, source, true_estimates, checkpoint.friction_cone(ckpt))
 
     @torch.no_grad()
     def __call__(self, obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray | None]:

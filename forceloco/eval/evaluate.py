@@ -16,6 +16,7 @@ from tqdm import tqdm
 from forceloco.errors import UsageError
 from forceloco.eval import claims, figures, protocols, report
 from forceloco.eval.controller import Controller
+from forceloco.eval.settings import friction_cone
 from forceloco.hardware import machine as this_machine
 from forceloco.nets.context import VARIANTS
 from forceloco.train import checkpoint
@@ -78,7 +79,7 @@ def _reusable(path: Path, source: dict, settings: dict, keeps: tuple[str, ...]) 
     saved = json.loads(path.read_text())
     same_checkpoint = saved.get("source", {}).get("sha256") == source["sha256"]
     missing = [k for k in keeps if not all(k in entry for entry in saved["part"]["summary"].values())]
-    defaults = protocols.Settings()
+    defaults = protocols.Settings(friction_cone="pyramidal")  # what every part ran on before the setting
     made_with = {name: getattr(defaults, name) for name in settings} | saved.get("settings", {})
     if same_checkpoint and made_with == settings and not missing:
         return saved
@@ -107,6 +108,8 @@ def evaluate(
     retry = "evaluate it as --checkpoint {found}={path}"
     ckpts = {m: checkpoint.load(f, variant=m, retry=retry) for m, f in files.items()}
     controllers = {m: Controller.from_checkpoint(c, source=str(files[m])) for m, c in ckpts.items()}
+    cone = friction_cone(settings.friction_cone, {m: c.friction_cone for m, c in controllers.items()})
+    settings = dataclasses.replace(settings, friction_cone=cone)
     sources = {m: checkpoint.source(f) for m, f in files.items()}
     # recorded with each part, not compared: parts outlive commits and machines
     code, machine = checkpoint.code_version(), this_machine() or "unknown CPU"

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from forceloco.config import require
-from forceloco.robot.go1 import FRICTION_CONE, FrictionCone
+from forceloco.robot.go1 import FrictionCone
 
 Backend = Literal["mujoco", "warp"]
 #: `forceloco check`'s force RMSE leaves out the first SETTLE_S seconds (the estimate settling)
@@ -29,6 +29,21 @@ def _friction(friction: float | None) -> None:
     require(friction is None or friction > 0, f"--friction must be > 0, got {friction}")
 
 
+def friction_cone(given: FrictionCone | None, trained: dict[str, FrictionCone]) -> FrictionCone:
+    """The cone an evaluation runs on: `given`, else the one every checkpoint trained on
+    (`trained`: method → cone)."""
+    if given is not None:
+        return given
+    cones = sorted(set(trained.values()))
+    require(
+        len(cones) == 1,
+        "the checkpoints trained on different friction cones ("
+        + ", ".join(f"{m}: {c}" for m, c in trained.items())
+        + "); choose the one to evaluate on with --friction-cone {pyramidal,elliptic}",
+    )
+    return cones[0]
+
+
 @dataclass(frozen=True)
 class CheckSettings:
     """`forceloco check`: a walking test over the full command ranges and a force test."""
@@ -45,8 +60,9 @@ class CheckSettings:
     friction: float | None = None
     backend: Backend = "mujoco"  # physics of the test envs (warp: MuJoCo Warp on `device`)
     device: str = "cpu"  # with backend warp: cpu or cuda
-    #: friction cone of the test envs' feet-floor contacts (docs/physics.md#friction-cone)
-    friction_cone: FrictionCone = FRICTION_CONE
+    #: friction cone of the test envs' feet-floor contacts (docs/physics.md#friction-cone);
+    #: None: the one the checkpoint trained on
+    friction_cone: FrictionCone | None = None
 
     def __post_init__(self) -> None:
         _at_least_one(robots=self.robots, force_robots=self.force_robots)
@@ -72,8 +88,10 @@ class Settings:
     #: trial always runs on the CPU batch backend)
     backend: Backend = "mujoco"
     device: str = "cpu"  # with backend warp: cpu or cuda
-    #: friction cone of every protocol's feet-floor contacts (docs/physics.md#friction-cone)
-    friction_cone: FrictionCone = FRICTION_CONE
+    #: friction cone of every protocol's feet-floor contacts (docs/physics.md#friction-cone);
+    #: None: the one the checkpoints trained on (`evaluate` resolves it; the protocol functions
+    #: take resolved settings)
+    friction_cone: FrictionCone | None = None
     #: diagnostic: the feet-and-floor friction coefficient of every protocol instead of 0.7
     friction: float | None = None
 

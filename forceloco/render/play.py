@@ -22,15 +22,17 @@ def random_policy(seed: int) -> Policy:
     return lambda obs: (rng.uniform(-1.0, 1.0, size=(obs["policy"].shape[0], go1.NUM_JOINTS)), None)
 
 
-def load_policy(name: str, seed: int) -> Policy:
-    """ "random", or a checkpoint file or run folder (its latest checkpoint)."""
+def load_policy(name: str, seed: int) -> tuple[Policy, go1.FrictionCone]:
+    """ "random", or a checkpoint file or run folder (its latest checkpoint); with the friction
+    cone to play it on (a checkpoint's own)."""
     if name == "random":
-        return random_policy(seed)
+        return random_policy(seed), go1.FRICTION_CONE
     if not Path(name).exists():
         raise MissingFileError(f"--policy {name!r} is neither 'random' nor an existing checkpoint path")
     from forceloco.eval.controller import Controller  # torch, only when a checkpoint is played
 
-    return Controller.load(Path(name))
+    controller = Controller.load(Path(name))
+    return controller, controller.friction_cone
 
 
 def play(
@@ -68,12 +70,13 @@ def play(
         raise UsageError(f"--seconds must cover at least one {go1.CONTROL_DT} s step, got {seconds}")
     if not 0 < fps <= 1 / go1.CONTROL_DT:
         raise UsageError(f"--fps must be in (0, {1 / go1.CONTROL_DT:.0f}], got {fps}")
-    act = load_policy(policy, seed)
+    act, cone = load_policy(policy, seed)
     env = forceloco.make_env(
         1,
         seed=seed,
         mode="eval",
         nthread=1,
+        friction_cone=cone,
         disturbances={"forces": True, "force_resample_s": force_resample_s},
     )
     obs = env.reset()

@@ -16,6 +16,7 @@ from typing import Any
 from forceloco import __version__
 from forceloco.env import layout
 from forceloco.errors import UsageError
+from forceloco.robot import go1
 from forceloco.train.average import policy_weights
 
 FORMAT = 2
@@ -119,6 +120,12 @@ def samples(ckpt: dict[str, Any]) -> int:
         return int(ckpt["samples"])
     cfg = ckpt["config"]
     return cfg["num_envs"] * cfg["steps_per_env"] * ckpt["iteration"]
+
+
+def friction_cone(ckpt: dict[str, Any]) -> go1.FrictionCone:
+    """The feet-floor friction cone a checkpoint trained on (configs from before the setting
+    existed trained on the pyramidal one)."""
+    return ckpt["config"]["env"].get("friction_cone", "pyramidal")
 
 
 def slim(src: Path, dst: Path) -> Path:
