@@ -8,7 +8,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from forceloco.deploy.leash_trial import stop_speed, summarize, yaw_sign_changes
+from forceloco.deploy.leash_trial import (
+    heading_terms,
+    read_csv,
+    stop_speed,
+    summarize,
+    write_csv,
+    yaw_sign_changes,
+)
 from forceloco.interaction.guidance import PAPER, Guidance, GuidanceConfig
 from forceloco.interaction.leash import leash_command
 from forceloco.interaction.tether import HandlePath
@@ -170,6 +177,31 @@ def test_chatter_and_stop_metrics():
     assert stop_speed({"t": t, "velocity": velocity}, 6.0, 3.0) == pytest.approx(0.2)
 
 
+def test_heading_terms_split_the_error_into_lag_and_spread(tmp_path):
+    """A heading 10° ± 4° behind the pull and an estimate 30° off it, only while taut; the
+    terms survive a trip through leash.csv."""
+    n = 100
+    t = np.arange(n) * DT
+    yaw = np.zeros(n)
+    reference = np.radians(10.0 + 4.0 * (-1.0) ** np.arange(n))  # mean 10°, std 4°
+    true = np.tile([10.0, 0.0, 0.0], (n, 1))
+    true[:20] = [3.0, 0.0, 0.0]  # slack (3 N < THRESHOLD): left out, whatever its heading
+    reference[:20] = np.radians(90.0)
+    est = np.tile([np.cos(np.radians(30.0)), np.sin(np.radians(30.0)), 0.0], (n, 1)) * 10.0
+    result = {"t": t, "yaw_unwrapped": yaw, "heading_ref_true": reference, "force_true": true}
+    result |= {"force_est": est}
+    terms = heading_terms(result, np.ones(n, dtype=bool))
+    assert terms["heading_error_mean_deg"] == pytest.approx(10.0)
+    assert terms["heading_error_std_deg"] == pytest.approx(4.0)
+    assert terms["direction_error_mean_deg"] == pytest.approx(30.0)
+    assert terms["direction_error_std_deg"] == pytest.approx(0.0, abs=1e-9)
+    back = read_csv(write_csv(result, tmp_path / "leash.csv"))
+    assert back["force_est"].shape == (n, 3)
+    assert heading_terms(back, np.ones(n, dtype=bool)) == pytest.approx(terms, abs=1e-4)
+    slack = heading_terms(result, np.arange(n) < 20)
+    assert all(np.isnan(v) for v in slack.values())
+
+
 def test_a_fall_before_the_settling_time_is_summarized_not_refused():
     t = np.arange(0, 0.8, DT)
     zeros = np.zeros((t.size, 3))
@@ -197,3 +229,25 @@ def test_new_handle_paths():
     behind = HandlePath("behind", radius=1.0, lead=1.0)
     end = behind.planar(np.array([np.pi]))[0]
     np.testing.assert_allclose(end, [-2.0, 0.0], atol=1e-12)  # straight behind the start point
+
+
+def test_heading_split_script_adds_up_to_the_committed_heading_rmse():
+    """scripts/leash_heading_split.py on a committed trial: mean² + std² of its heading error is
+    the RMSE² that the trial's summary.json holds."""
+    import json
+    import re
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).parents[1]
+    trial = root / "docs" / "results" / "leash_guidance" / "circle_guided_training"
+    out = subprocess.run(
+        [sys.executable, str(root / "scripts" / "leash_heading_split.py"), str(trial / "leash.csv")],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    mean, std = map(float, re.search(r"\| (-?[\d.]+)° ± ([\d.]+)° \|", out).groups())
+    rmse = json.loads((trial / "summary.json").read_text())["heading_rmse_deg"]
+    assert math.hypot(mean, std) == pytest.approx(rmse, abs=0.1)

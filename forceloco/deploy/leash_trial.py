@@ -58,6 +58,7 @@ def summarize(result: dict[str, np.ndarray]) -> dict[str, float | bool]:
         dist = distance_to_path(result["pos"][after, :2], result["handle_path"])
         summary.update(
             heading_rmse_deg=float(np.degrees(np.sqrt(np.mean(err**2)))) if err.size else float("nan"),
+            **heading_terms(result, after),
             path_distance_mean_m=float(dist.mean()),
             path_distance_max_m=float(dist.max()),
             final_handle_distance_m=float(np.linalg.norm(result["pos"][-1, :2] - result["handle"][-1, :2])),
@@ -67,6 +68,32 @@ def summarize(result: dict[str, np.ndarray]) -> dict[str, float | bool]:
         if speeds:
             summary["stop_speed_max_mps"] = float(max(speeds))
     return summary
+
+
+def heading_terms(result: dict[str, np.ndarray], after: np.ndarray) -> dict[str, float]:
+    """The heading error's parts over the taut ticks in `after` (|f_xy| > THRESHOLD), degrees:
+    its mean (a steady lag or lead; RMSE² = mean² + std²) and std, and the estimated pull
+    direction's error (atan2 of f̂_xy minus that of f_xy, base frame), mean and std."""
+    taut = after & (np.hypot(*result["force_true"][:, :2].T) > THRESHOLD)
+    if not taut.any():
+        return dict.fromkeys(
+            (
+                "heading_error_mean_deg",
+                "heading_error_std_deg",
+                "direction_error_mean_deg",
+                "direction_error_std_deg",
+            ),
+            float("nan"),
+        )
+    heading = np.degrees(_wrap(result["heading_ref_true"] - result["yaw_unwrapped"])[taut])
+    est, true = result["force_est"][taut], result["force_true"][taut]
+    direction = np.degrees(_wrap(np.arctan2(est[:, 1], est[:, 0]) - np.arctan2(true[:, 1], true[:, 0])))
+    return {
+        "heading_error_mean_deg": float(heading.mean()),
+        "heading_error_std_deg": float(heading.std()),
+        "direction_error_mean_deg": float(direction.mean()),
+        "direction_error_std_deg": float(direction.std()),
+    }
 
 
 def leash_line(name: str, summary: dict) -> str:
@@ -164,6 +191,20 @@ def write_csv(result: dict[str, np.ndarray], out: Path) -> Path:
         writer.writerow(columns)
         writer.writerows(np.stack(list(columns.values()), axis=1).round(6).tolist())
     return out
+
+
+def read_csv(path: Path) -> dict[str, np.ndarray]:
+    """A trial's leash.csv back as series: _x/_y/_z columns joined into (T, 3) arrays."""
+    table = np.genfromtxt(path, delimiter=",", names=True)
+    names = table.dtype.names
+    result: dict[str, np.ndarray] = {}
+    for name in names:
+        key, _, axis = name.rpartition("_")
+        if axis in ("x", "y", "z") and all(f"{key}_{a}" in names for a in "xyz"):
+            result.setdefault(key, np.stack([table[f"{key}_{a}"] for a in "xyz"], axis=1))
+        else:
+            result[name] = table[name]
+    return result
 
 
 def write_leash_report(result: dict[str, np.ndarray], out: Path, title: str, source: dict) -> dict:
