@@ -129,3 +129,16 @@ def test_readme_check_table_matches_the_shipped_acceptance():
     assert f"| falls in 64 robots × 30 s | {walking['falls']}" in readme
     rmse = result["force"]["force_rmse_n"]
     assert f"| {' / '.join(f'{rmse[c]:.2f}' for c in ('+x', '-x', '+y', '-y', '+z', '-z'))} N |" in readme
+
+
+def test_readme_time_to_walk_figures_match_the_committed_benchmark():
+    """The README's training-speed figures (E_vel after N minutes) are copied by hand from
+    benchmarks/results/time_to_walk.json: a new measurement must have them copied over."""
+    rows = json.loads((ROOT / "benchmarks/results/time_to_walk.json").read_text())["rows"]
+    by_minute = {round(r["minutes"]): r["E_vel"] for r in rows}
+    line = next(ln for ln in readme_figures().splitlines(keepends=True) if "time to walk" in ln)
+    text = line + readme_figures().split(line, 1)[1].split("\n\n", 1)[0]
+    cited = re.findall(r"(\d\.\d{3}) after (\d+)", text)
+    assert cited, "no 'E_vel after N minutes' figures in the README's training-speed paragraph"
+    for e_vel, minutes in cited:
+        assert f"{by_minute[int(minutes)]:.3f}" == e_vel, minutes
