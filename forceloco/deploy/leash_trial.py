@@ -53,11 +53,8 @@ def summarize(result: dict[str, np.ndarray]) -> dict[str, float | bool]:
     bias = (result["force_est"][after] - result["force_true"][after]).mean(axis=0)
     summary.update({f"force_bias_{axis}_n": float(b) for axis, b in zip("xyz", bias, strict=True)})
     if "handle_path" in result:
-        taut = after & (np.hypot(*result["force_true"][:, :2].T) > THRESHOLD)
-        err = _wrap(result["heading_ref_true"] - result["yaw_unwrapped"])[taut]
         dist = distance_to_path(result["pos"][after, :2], result["handle_path"])
         summary.update(
-            heading_rmse_deg=float(np.degrees(np.sqrt(np.mean(err**2)))) if err.size else float("nan"),
             **heading_terms(result, after),
             path_distance_mean_m=float(dist.mean()),
             path_distance_max_m=float(dist.max()),
@@ -71,24 +68,18 @@ def summarize(result: dict[str, np.ndarray]) -> dict[str, float | bool]:
 
 
 def heading_terms(result: dict[str, np.ndarray], after: np.ndarray) -> dict[str, float]:
-    """The heading error's parts over the taut ticks in `after` (|f_xy| > THRESHOLD), degrees:
-    its mean (a steady lag or lead; RMSE² = mean² + std²) and std, and the estimated pull
-    direction's error (atan2 of f̂_xy minus that of f_xy, base frame), mean and std."""
+    """The heading error over the taut ticks in `after` (|f_xy| > THRESHOLD), degrees: its RMSE,
+    mean (a steady lag or lead; RMSE² = mean² + std²) and std; and the estimated pull
+    direction's error (atan2 of f̂_xy minus that of f_xy, base frame), mean and std. NaN
+    without a taut tick."""
     taut = after & (np.hypot(*result["force_true"][:, :2].T) > THRESHOLD)
-    if not taut.any():
-        return dict.fromkeys(
-            (
-                "heading_error_mean_deg",
-                "heading_error_std_deg",
-                "direction_error_mean_deg",
-                "direction_error_std_deg",
-            ),
-            float("nan"),
-        )
     heading = np.degrees(_wrap(result["heading_ref_true"] - result["yaw_unwrapped"])[taut])
     est, true = result["force_est"][taut], result["force_true"][taut]
     direction = np.degrees(_wrap(np.arctan2(est[:, 1], est[:, 0]) - np.arctan2(true[:, 1], true[:, 0])))
+    if not taut.any():
+        heading = direction = np.full(1, np.nan)
     return {
+        "heading_rmse_deg": float(np.sqrt(np.mean(heading**2))),
         "heading_error_mean_deg": float(heading.mean()),
         "heading_error_std_deg": float(heading.std()),
         "direction_error_mean_deg": float(direction.mean()),
