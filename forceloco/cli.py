@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 from typing import Annotated, Literal
@@ -267,6 +268,9 @@ def main(argv: list[str] | None = None) -> None:
     except KeyboardInterrupt:
         print("forceloco: interrupted", file=sys.stderr)
         raise SystemExit(130) from None
+    except BrokenPipeError:  # the reader left early (`forceloco train --help | head`): stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no flush error at exit
+        raise SystemExit(141) from None  # 128 + SIGPIPE, as a shell tool would
     except ForcelocoError as err:
         print(f"forceloco: error: {err}", file=sys.stderr)
         raise SystemExit(2) from None

@@ -57,3 +57,23 @@ def test_only_the_projects_errors_become_one_line_messages(monkeypatch, capsys):
     with pytest.raises(SystemExit) as stop:
         cli_module.main(["play", "--seconds", "0", "--png", "x.png"])
     assert stop.value.code == 2 and "--seconds must cover" in capsys.readouterr().err
+
+
+def test_a_reader_that_leaves_early_gets_no_traceback():
+    import os
+    import subprocess
+    import sys
+
+    read, write = os.pipe()
+    os.close(read)  # like `forceloco train --help | head` once head has exited
+    try:
+        done = subprocess.run(
+            [sys.executable, "-m", "forceloco.cli", "train", "--help"],
+            stdout=write,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=120,
+        )
+    finally:
+        os.close(write)
+    assert done.returncode == 141 and done.stderr == ""
