@@ -46,7 +46,9 @@ def test_turning_the_filter_removes_its_lag_on_the_robots_own_turn():
     Turned with the whole gyro rate, the filter follows it exactly; unturned, it lags by the
     filter's phase, 0.0997 rad at ω = 0.5 rad/s, τ = 0.2 s."""
     omega, tau = 0.5, 0.2
-    cfg = GuidanceConfig(filter_tau_s=tau, hysteresis_n=0.0, yaw_deadband_deg=0.0, rate_limits=INF3)
+    cfg = GuidanceConfig(
+        filter_tau_s=tau, hysteresis_n=0.0, yaw_deadband_deg=0.0, turn_feedforward_s=0.0, rate_limits=INF3
+    )
     assert _steady_phase(omega, tau) == pytest.approx(0.0997, abs=1e-3)
     for highpass, lag in ((math.inf, 0.0), (0.0, _steady_phase(omega, tau))):
         guidance = Guidance(replace(cfg, turn_highpass_s=highpass), (10.0, 10.0, 20.0), DT)
@@ -145,7 +147,9 @@ def test_a_weak_pull_off_the_heading_turns_the_robot_to_face_it():
 
 
 def test_the_yaw_deadband_shrinks_the_angle_before_k3():
-    cfg = GuidanceConfig(filter_tau_s=0.0, hysteresis_n=0.0, yaw_deadband_deg=2.0, rate_limits=INF3)
+    cfg = GuidanceConfig(
+        filter_tau_s=0.0, hysteresis_n=0.0, yaw_deadband_deg=2.0, turn_feedforward_s=0.0, rate_limits=INF3
+    )
     guidance = Guidance(cfg, (10.0, 10.0, 10.0), DT)
     for deg, yaw_rate in (
         (1.5, 0.0),
@@ -157,6 +161,57 @@ def test_the_yaw_deadband_shrinks_the_angle_before_k3():
         cmd = guidance(20.0 * np.array([math.cos(a), math.sin(a)]), 0.0)
         assert cmd[2] == pytest.approx(yaw_rate), deg
         assert cmd[0] == pytest.approx(0.05 * 20.0 * math.cos(a))  # translation as eq. (9)
+
+
+def _follow(cfg: GuidanceConfig, handle_rate: float, seconds: float) -> np.ndarray:
+    """Heading error, rad, of a robot that turns exactly at its yaw command while a 20 N pull
+    turns round it in the world at `handle_rate` rad/s; per tick."""
+    guidance, heading, errors = Guidance(cfg, (10.0, 10.0, 10.0), DT), 0.0, []
+    yaw_rate = 0.0
+    for k in range(round(seconds / DT)):
+        error = math.remainder(handle_rate * k * DT - heading, math.tau)  # the pull's angle from ahead
+        yaw_rate = guidance(20.0 * np.array([math.cos(error), math.sin(error)]), yaw_rate)[2]
+        heading += yaw_rate * DT
+        errors.append(error)
+    return np.array(errors)
+
+
+def test_the_turn_feedforward_takes_the_lag_out_of_a_sustained_turn():
+    """K3·(angle − deadband) alone must trail a pull turning at Ω by Ω/K3 + deadband to turn
+    at Ω (0.58 rad/s: 6.65° + 3°); adding the pull's world turn rate leaves at most the
+    deadband, and a pull that stops turning is met without a lasting overshoot."""
+    omega = 0.58
+    base = GuidanceConfig(filter_tau_s=0.0, hysteresis_n=0.0, yaw_deadband_deg=3.0, rate_limits=INF3)
+    lag = _follow(replace(base, turn_feedforward_s=0.0), omega, 20.0)[-1]
+    assert math.degrees(lag) == pytest.approx(math.degrees(omega / 5.0) + 3.0, abs=1e-3)
+    errors = _follow(base, omega, 40.0)  # the default, 3 s: 13 time constants
+    assert abs(math.degrees(errors[-1])) == pytest.approx(3.0, abs=1e-3)  # the deadband, from above
+    assert np.max(np.abs(errors)) < lag  # the start-up error stays below the old steady lag
+
+
+def test_a_pull_that_holds_still_in_the_world_adds_no_feedforward():
+    """The robot turns at ω towards a world-fixed pull: its angle from ahead changes at −ω,
+    so the pull's world turn rate, gyro rate plus that change, is 0 tick by tick."""
+    omega = 0.8
+    cfg = GuidanceConfig(filter_tau_s=0.0, hysteresis_n=0.0, yaw_deadband_deg=0.0, rate_limits=INF3)
+    guidance = Guidance(cfg, (10.0, 10.0, 10.0), DT)
+    for k in range(100):
+        seen = 1.2 - omega * k * DT
+        cmd = guidance(30.0 * np.array([math.cos(seen), math.sin(seen)]), omega)
+        assert cmd[2] == pytest.approx(5.0 * seen, abs=1e-9)
+
+
+def test_the_feedforward_restarts_at_zero_after_the_pull_goes_slack():
+    """A pull turning round the robot builds up the feed-forward; once the pull drops into
+    the dead zone the robot stops turning, and a new pull from ahead starts from 0."""
+    cfg = GuidanceConfig(filter_tau_s=0.0, hysteresis_n=0.0, yaw_deadband_deg=0.0, rate_limits=INF3)
+    guidance = Guidance(cfg, (10.0, 10.0, 10.0), DT)
+    for _ in range(200):  # pull held at 0.2 rad while the robot turns at 0.5 rad/s: Ω = 0.5
+        cmd = guidance(20.0 * np.array([math.cos(0.2), math.sin(0.2)]), 0.5)
+    alpha = DT / (cfg.turn_feedforward_s + DT)  # the first tick only sets the angle
+    assert cmd[2] - 5.0 * 0.2 == pytest.approx(0.5 * (1.0 - (1.0 - alpha) ** 199), rel=1e-9)
+    assert guidance(np.array([5.0, 0.0]), 0.5)[2] == 0.0  # slack, straight ahead: no command
+    assert guidance(np.array([20.0, 0.0]), 0.0)[2] == 0.0  # guided again, from ahead: nothing
 
 
 def test_rate_limits_bound_the_change_per_tick():

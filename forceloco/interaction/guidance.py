@@ -7,7 +7,9 @@ of the robot's own measured yaw rate; (2) hysteresis at the dead-zone edge;
 (3) a pull from behind turns the robot round in place, in a direction latched when the pull
 goes behind; (4) inside the dead zone, a weaker pull well off the heading turns the robot in
 place to face it, so it faces the handle before the pull grows; (5) a small yaw deadband;
-(6) clipping to the trained ranges and per-tick rate limits. With every part off it
+(6) a feed-forward of the rate at which the pull turns in the world, so a sustained turn is
+followed without a steady heading lag; (7) clipping to the trained ranges and per-tick rate
+limits. With every part off it
 reproduces eq. (9) (plus clipping) exactly.
 """
 
@@ -63,6 +65,12 @@ class GuidanceConfig:
     #: degrees (0 = off): the filtered estimate's sideways jitter on a pull from ahead stays
     #: inside it, so the yaw command stops flipping sign, for at most this much heading error
     yaw_deadband_deg: float = 3.0
+    #: while guided, ω_z adds the rate at which the pull turns in the world, rad/s: the gyro's
+    #: yaw rate plus the rate of change of the filtered pull's angle from ahead, through a
+    #: low-pass of this time constant, s (0 = off). K3·angle alone trails a handle that walks
+    #: round the robot at Ω by Ω/K3 (6.7° at 0.58 rad/s); a pull that holds still in the world
+    #: adds nothing, however fast the robot turns towards it (docs/design.md, Leash guidance)
+    turn_feedforward_s: float = 3.0
     #: largest change per second of (v_x m/s, v_y m/s, ω_z rad/s) (inf = off)
     rate_limits: tuple[float, float, float] = (2.0, 2.0, 4.0)
 
@@ -78,6 +86,10 @@ class GuidanceConfig:
         require(
             0.0 <= self.yaw_deadband_deg < 90.0,
             f"yaw_deadband_deg must lie in [0, 90), got {self.yaw_deadband_deg}",
+        )
+        require(
+            self.turn_feedforward_s >= 0.0,
+            f"turn_feedforward_s must be ≥ 0 s (0 = off), got {self.turn_feedforward_s}",
         )
         require(self.face_tau_s >= 0.0, f"face_tau_s must be ≥ 0 s, got {self.face_tau_s}")
         require(
@@ -96,6 +108,7 @@ PAPER = GuidanceConfig(
     behind_release_deg=180.0,
     face_n=math.inf,
     yaw_deadband_deg=0.0,
+    turn_feedforward_s=0.0,
     rate_limits=(math.inf, math.inf, math.inf),
 )
 
@@ -115,6 +128,9 @@ class Guidance:
         self.turn = 0.0  # latched turn direction (±1) while the pull is behind, else 0
         self.facing = False  # turning in place towards a pull inside the dead zone
         self.sustained_rate = np.zeros(1)  # the gyro's yaw rate through the turn's low-pass, rad/s
+        self.yaw_rate = 0.0  # the gyro's yaw rate this tick, rad/s
+        self.pull_angle: float | None = None  # the guided pull's angle from ahead last tick, rad
+        self.pull_rate = np.zeros(1)  # the pull's turn rate in the world, low-passed, rad/s
         self.command = np.zeros(3)
 
     def _low_pass(self, state: np.ndarray, force_xy: np.ndarray, tau: float) -> np.ndarray:
@@ -134,6 +150,7 @@ class Guidance:
         self.engaged = self._engaged(float(np.hypot(*f)))
         if not self.engaged:
             self.turn = 0.0
+            self._track_pull(None)
             return self._face(self.slow)
         self.facing = False
         angle = math.degrees(math.atan2(f[1], f[0]))
@@ -142,12 +159,28 @@ class Guidance:
         elif self.turn != 0.0 and abs(angle) < self.cfg.behind_release_deg:
             self.turn = 0.0
         if self.turn != 0.0:
+            self._track_pull(None)
             return np.array([0.0, 0.0, self.turn * self.limits[2]])  # round in place
         command = leash_command(f, dead_zone=0.0, gains=GAINS)
         yaw_angle = command[2] / GAINS[2]  # eq. (9)'s atan2, in (−π, π]
         shrunk = max(abs(yaw_angle) - math.radians(self.cfg.yaw_deadband_deg), 0.0)
-        command[2] = GAINS[2] * math.copysign(shrunk, yaw_angle)
+        command[2] = GAINS[2] * math.copysign(shrunk, yaw_angle) + self._track_pull(yaw_angle)
         return command
+
+    def _track_pull(self, angle: float | None) -> float:
+        """The feed-forward yaw rate, rad/s, for the guided pull at `angle` rad from ahead this
+        tick (None: not guided, which restarts it at 0): the low-pass of the pull's turn rate
+        in the world, gyro yaw rate plus the angle's change per tick."""
+        tau = self.cfg.turn_feedforward_s
+        if angle is None or tau == 0.0:
+            self.pull_angle, self.pull_rate = None, np.zeros(1)
+            return 0.0
+        if self.pull_angle is not None:
+            change = math.remainder(angle - self.pull_angle, math.tau)  # wrapped to [−π, π]
+            rate = np.array([self.yaw_rate + change / self.dt])
+            self.pull_rate = self._low_pass(self.pull_rate, rate, tau)
+        self.pull_angle = angle
+        return float(self.pull_rate[0])
 
     def _face(self, f: np.ndarray) -> np.ndarray:
         """Inside the dead zone: turn in place towards a pull `f` (slowly filtered) of more
@@ -176,7 +209,8 @@ class Guidance:
         """Command for this tick from ξ̂_xy (2,), N, base frame, and the measured yaw rate
         (gyro z, rad/s, base frame)."""
         force_xy = np.asarray(force_xy, dtype=float)
-        self._turn(float(yaw_rate))
+        self.yaw_rate = float(yaw_rate)
+        self._turn(self.yaw_rate)
         self.force = self._low_pass(self.force, force_xy, self.cfg.filter_tau_s)
         self.slow = self._low_pass(self.slow, force_xy, self.cfg.face_tau_s)
         target = np.clip(self._target(self.force), -self.limits, self.limits)
