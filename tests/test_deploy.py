@@ -419,3 +419,18 @@ def test_deploy_sim_refuses_mixed_scenarios(exported, capsys):
         with pytest.raises(SystemExit) as stop:
             cli.main(["deploy", "--onnx", str(exported), *args])
         assert stop.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_force_ladder_reads_a_known_force_back(tmp_path):
+    """scripts/force_ladder.py on the shipped Ours: a 30 N lift in, about 30 N out of the
+    estimate, standing and walking, with the checkpoint named in the JSON."""
+    root = Path(__file__).parents[1]
+    out = tmp_path / "ladder.json"
+    args = ["checkpoints/ours", "--axis", "z", "--forces", "30", "--seconds", "4", "--json", str(out)]
+    subprocess.run([sys.executable, str(root / "scripts" / "force_ladder.py"), *args], check=True, cwd=root)
+    data = json.loads(out.read_text())
+    assert [(r["motion"], r["force_n"]) for r in data["rows"]] == [("standing", 30.0), ("walking", 30.0)]
+    for row in data["rows"]:
+        assert row["estimate_mean_n"] == pytest.approx(30.0, abs=3.0) and not row["fell"]
+        assert 0.2 < row["base_height_m"] < 0.3
+    assert data["source"]["checkpoint"] == "checkpoints/ours"
