@@ -110,6 +110,7 @@ def leash(
     path: LeashPath = "turn180",
     map: LeashMap = "guided",
     seconds: float = 20.0,
+    speed: float = 0.7,
     out: Path = Path("out/leash"),
     video: bool = False,
 ) -> None:
@@ -120,15 +121,16 @@ def leash(
     vs true force), out/summary.json and, with --video, out/leash.mp4.
 
     Args:
-        checkpoint: checkpoint file or folder (exported in memory), or
+        checkpoint: checkpoint file or folder (exported in memory); or give --onnx.
         onnx: an export folder (model.onnx + layout.json).
         path: the handle's path: straight, turn180 (a 180° turn, radius 0.8 m),
             circle (radius 1.2 m), figure8 (two 1.2 m loops),
             stopgo (the handle stops twice for 3 s), behind (it walks round behind).
         map: guided (eq. (9) inside the guidance layer: filter, hysteresis, turn-round,
-            facing turn, yaw deadband, rate limits) or paper (eq. (9) alone, clipped to the
-            trained ranges).
+            facing turn, yaw deadband, turn-rate feed-forward, rate limits) or paper (eq. (9)
+            alone, clipped to the trained ranges).
         seconds: trial length, s.
+        speed: the handle's walking speed, m/s.
         out: output folder.
         video: also render an MP4 (slow on a CPU: about 10 frames/s).
     """
@@ -139,8 +141,8 @@ def leash(
     runtime = _runtime(checkpoint, onnx)
     frames: list | None = [] if video else None
     guidance = PAPER if map == "paper" else GuidanceConfig()
-    result = leash_trial(runtime, path, seconds, frames=frames, guidance=guidance)
-    title = f"leash guidance ({path}, {map} map), {runtime.spec['source_checkpoint']}"
+    result = leash_trial(runtime, path, seconds, frames=frames, guidance=guidance, speed=speed)
+    title = f"leash guidance ({path}, {map} map, {speed:g} m/s), {runtime.spec['source_checkpoint']}"
     summary = write_leash_report(result, out, title, runtime.source)
     if frames:
         from forceloco.render.scene import write_video

@@ -290,6 +290,20 @@ def test_leash_cli_writes_report(exported, tmp_path, capsys):
     assert "heading RMSE" in capsys.readouterr().out
 
 
+def test_leash_cli_walks_the_handle_at_the_given_speed(exported, tmp_path, capsys):
+    args = ["leash", "--onnx", str(exported), "--path", "straight", "--seconds", "3", "--out", str(tmp_path)]
+    cli.main([*args, "--speed", "0.5"])
+    rows = (tmp_path / "leash.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    t, x = (np.array([float(r.split(",")[header.index(k)]) for r in rows[1:]]) for k in ("t", "handle_x"))
+    walking = t >= 1.5  # the handle starts at 1 s
+    assert np.polyfit(t[walking], x[walking], 1)[0] == pytest.approx(0.5, rel=1e-6)
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as stop:
+        cli.main([*args, "--speed", "0"])
+    assert stop.value.code == 2 and "speed must lie in (0, 1.5] m/s" in capsys.readouterr().err
+
+
 def test_deploy_sim_cli_reports_the_gap(exported, tmp_path, capsys):
     out = tmp_path / "s2s.json"
     cli.main(

@@ -128,15 +128,17 @@ def leash_trial(
     payload_kg: float = 0.0,
     frames: list[np.ndarray] | None = None,
     guidance: GuidanceConfig | None = None,
+    speed: float = HandlePath.speed,
 ) -> dict[str, np.ndarray]:
-    """Leash guidance along a scripted handle path (`guidance`: the layer's settings, default
-    on; `PAPER` for eq. (9) alone); adds handle_path, stops, headings (unwrapped)."""
+    """Leash guidance along a scripted handle path walked at `speed` m/s (`guidance`: the
+    layer's settings, default on; `PAPER` for eq. (9) alone); adds handle_path, stops,
+    headings (unwrapped)."""
     if not runtime.estimates:
         raise UsageError(
             f"leash guidance needs a force estimate; the {runtime.spec['variant']!r} model has none"
         )
     sim = SimGo1(contacts, timestep, payload_kg, training_cone=runtime.friction_cone)
-    leash = Leash(HandlePath(path), guidance=guidance or GuidanceConfig())
+    leash = Leash(HandlePath(path, speed=speed), guidance=guidance or GuidanceConfig())
     on_tick = None
     if frames is not None:
         from forceloco.render.scene import Go1Renderer

@@ -57,6 +57,10 @@ class HandlePath:
     def __post_init__(self) -> None:
         if self.name not in PATHS:
             raise UsageError(f"unknown leash path {self.name!r}; choose one of {', '.join(PATHS)}")
+        if not 0.0 < self.speed <= 1.5:
+            raise UsageError(
+                f"the handle's speed must lie in (0, 1.5] m/s (the trained forward range), got {self.speed}"
+            )
 
     def planar(self, s: np.ndarray) -> np.ndarray:
         """Points (..., 2), m, at arc lengths s (...,) m, relative to the path's start."""
