@@ -6,7 +6,8 @@
 # `scripts/reproduce.sh` resumes it bit for bit. A run that is finished and shipped to
 # $CKPTS/<variant>/ (the shipped config.json is the run's) needs neither: `save` skips it and
 # removes its folder from $STATE; a finished pilot beside another shipped checkpoint is kept.
-#   bash scripts/campaign_state.sh save|restore
+# `save RUN...` saves only the named run folders of $LOGS (e.g. a pilot, not a benchmark's run).
+#   bash scripts/campaign_state.sh save [RUN...] | restore
 set -euo pipefail
 cd "$(dirname "$0")/.."
 LOGS=${LOGS:-logs}
@@ -36,7 +37,16 @@ PY
 
 case "${1:-}" in
   save)
-    for run in "$LOGS"/*/; do
+    shift
+    runs=("$LOGS"/*/)
+    if [ $# -gt 0 ]; then
+      runs=()
+      for name in "$@"; do
+        [ -d "$LOGS/$name" ] || { echo "no run folder $LOGS/$name to save" >&2; exit 2; }
+        runs+=("$LOGS/$name/")
+      done
+    fi
+    for run in "${runs[@]}"; do
       run=${run%/}; name=$(basename "$run"); ckpt=$(newest "$run")
       [ -n "$ckpt" ] && [ -f "$run/config.json" ] || continue
       out="$STATE/$name"; read -r variant final shipped < <(variant_and_final "$run")
@@ -73,7 +83,7 @@ case "${1:-}" in
     done
     ;;
   *)
-    echo "usage: bash scripts/campaign_state.sh save|restore" >&2
+    echo "usage: bash scripts/campaign_state.sh save [RUN...] | restore" >&2
     exit 2
     ;;
 esac

@@ -10,10 +10,10 @@ ROOT = Path(__file__).resolve().parents[1]
 CONFIG = '{"variant": "dr", "iterations": 200}'
 
 
-def campaign_state(action: str, logs: Path, state: Path, ckpts: Path | None = None) -> str:
+def campaign_state(action: str, logs: Path, state: Path, ckpts: Path | None = None, *runs: str) -> str:
     env = {**os.environ, "LOGS": str(logs), "STATE": str(state), "CKPTS": str(ckpts or logs / "none")}
     done = subprocess.run(
-        ["bash", str(ROOT / "scripts" / "campaign_state.sh"), action],
+        ["bash", str(ROOT / "scripts" / "campaign_state.sh"), action, *runs],
         env=env,
         capture_output=True,
         text=True,
@@ -84,3 +84,21 @@ def test_without_an_action_it_says_how_to_call_it():
         ["bash", str(ROOT / "scripts" / "campaign_state.sh")], capture_output=True, text=True
     )
     assert done.returncode == 2 and "usage" in done.stderr
+
+
+def test_save_with_run_names_saves_only_those(tmp_path):
+    logs, state = tmp_path / "logs", tmp_path / "state"
+    for name in ("ours_p5_s7", "time_to_walk"):
+        (logs / name).mkdir(parents=True)
+        (logs / name / "model_25.pt").write_bytes(b"weights")
+        (logs / name / "config.json").write_text(CONFIG)
+        (logs / name / "metrics.csv").write_text("iteration\n1\n")
+    assert "saved iteration 25" in campaign_state("save", logs, state, None, "ours_p5_s7")
+    assert [p.name for p in state.iterdir()] == ["ours_p5_s7"]
+    missing = subprocess.run(
+        ["bash", str(ROOT / "scripts" / "campaign_state.sh"), "save", "no_such_run"],
+        env={**os.environ, "LOGS": str(logs), "STATE": str(state)},
+        capture_output=True,
+        text=True,
+    )
+    assert missing.returncode == 2 and "no run folder" in missing.stderr
