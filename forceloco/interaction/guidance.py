@@ -128,7 +128,6 @@ class Guidance:
         self.turn = 0.0  # latched turn direction (±1) while the pull is behind, else 0
         self.facing = False  # turning in place towards a pull inside the dead zone
         self.sustained_rate = np.zeros(1)  # the gyro's yaw rate through the turn's low-pass, rad/s
-        self.yaw_rate = 0.0  # the gyro's yaw rate this tick, rad/s
         self.pull_angle: float | None = None  # the guided pull's angle from ahead last tick, rad
         self.pull_rate = np.zeros(1)  # the pull's turn rate in the world, low-passed, rad/s
         self.command = np.zeros(3)
@@ -145,12 +144,12 @@ class Guidance:
             return magnitude >= DEAD_ZONE - h
         return magnitude > DEAD_ZONE + h
 
-    def _target(self, f: np.ndarray) -> np.ndarray:
-        """Unlimited command for the filtered force `f`."""
+    def _target(self, f: np.ndarray, yaw_rate: float) -> np.ndarray:
+        """Unlimited command for the filtered force `f` and the gyro's yaw rate, rad/s."""
         self.engaged = self._engaged(float(np.hypot(*f)))
         if not self.engaged:
             self.turn = 0.0
-            self._track_pull(None)
+            self._track_pull(None, yaw_rate)
             return self._face(self.slow)
         self.facing = False
         angle = math.degrees(math.atan2(f[1], f[0]))
@@ -159,25 +158,25 @@ class Guidance:
         elif self.turn != 0.0 and abs(angle) < self.cfg.behind_release_deg:
             self.turn = 0.0
         if self.turn != 0.0:
-            self._track_pull(None)
+            self._track_pull(None, yaw_rate)
             return np.array([0.0, 0.0, self.turn * self.limits[2]])  # round in place
         command = leash_command(f, dead_zone=0.0, gains=GAINS)
         yaw_angle = command[2] / GAINS[2]  # eq. (9)'s atan2, in (−π, π]
         shrunk = max(abs(yaw_angle) - math.radians(self.cfg.yaw_deadband_deg), 0.0)
-        command[2] = GAINS[2] * math.copysign(shrunk, yaw_angle) + self._track_pull(yaw_angle)
+        command[2] = GAINS[2] * math.copysign(shrunk, yaw_angle) + self._track_pull(yaw_angle, yaw_rate)
         return command
 
-    def _track_pull(self, angle: float | None) -> float:
+    def _track_pull(self, angle: float | None, yaw_rate: float) -> float:
         """The feed-forward yaw rate, rad/s, for the guided pull at `angle` rad from ahead this
         tick (None: not guided, which restarts it at 0): the low-pass of the pull's turn rate
-        in the world, gyro yaw rate plus the angle's change per tick."""
+        in the world, gyro `yaw_rate` (rad/s) plus the angle's change per tick."""
         tau = self.cfg.turn_feedforward_s
         if angle is None or tau == 0.0:
             self.pull_angle, self.pull_rate = None, np.zeros(1)
             return 0.0
         if self.pull_angle is not None:
             change = math.remainder(angle - self.pull_angle, math.tau)  # wrapped to [−π, π]
-            rate = np.array([self.yaw_rate + change / self.dt])
+            rate = np.array([yaw_rate + change / self.dt])
             self.pull_rate = self._low_pass(self.pull_rate, rate, tau)
         self.pull_angle = angle
         return float(self.pull_rate[0])
@@ -209,11 +208,11 @@ class Guidance:
         """Command for this tick from ξ̂_xy (2,), N, base frame, and the measured yaw rate
         (gyro z, rad/s, base frame)."""
         force_xy = np.asarray(force_xy, dtype=float)
-        self.yaw_rate = float(yaw_rate)
-        self._turn(self.yaw_rate)
+        yaw_rate = float(yaw_rate)
+        self._turn(yaw_rate)
         self.force = self._low_pass(self.force, force_xy, self.cfg.filter_tau_s)
         self.slow = self._low_pass(self.slow, force_xy, self.cfg.face_tau_s)
-        target = np.clip(self._target(self.force), -self.limits, self.limits)
+        target = np.clip(self._target(self.force, yaw_rate), -self.limits, self.limits)
         step = np.asarray(self.cfg.rate_limits) * self.dt
         limited = self.command + np.clip(target - self.command, -step, step)
         self.command = np.where(np.isinf(step), target, limited)
