@@ -437,14 +437,20 @@ def test_deploy_sim_refuses_mixed_scenarios(exported, capsys):
 
 def test_force_ladder_reads_a_known_force_back(tmp_path):
     """scripts/force_ladder.py on the shipped Ours: a 30 N lift in, about 30 N out of the
-    estimate, standing and walking, with the checkpoint named in the JSON."""
+    estimate, standing and walking, with the checkpoint named in the JSON; the calves' PD
+    deflection q − q_des (negative: the load bends the knee past its target) is smaller under
+    the lift than under a 30 N push down, by far more than the 0.01 rad noise on q."""
     root = Path(__file__).parents[1]
     out = tmp_path / "ladder.json"
-    args = ["checkpoints/ours", "--axis", "z", "--forces", "30", "--seconds", "4", "--json", str(out)]
+    args = ["checkpoints/ours", "--axis", "z", "--forces", "30", "-30", "--seconds", "4", "--json", str(out)]
     subprocess.run([sys.executable, str(root / "scripts" / "force_ladder.py"), *args], check=True, cwd=root)
     data = json.loads(out.read_text())
-    assert [(r["motion"], r["force_n"]) for r in data["rows"]] == [("standing", 30.0), ("walking", 30.0)]
+    rows = {(r["motion"], r["force_n"]): r for r in data["rows"]}
+    assert list(rows) == [("standing", 30.0), ("standing", -30.0), ("walking", 30.0), ("walking", -30.0)]
     for row in data["rows"]:
-        assert row["estimate_mean_n"] == pytest.approx(30.0, abs=3.0) and not row["fell"]
-        assert 0.2 < row["base_height_m"] < 0.3
+        assert not row["fell"] and 0.2 < row["base_height_m"] < 0.3
+    for motion in ("standing", "walking"):
+        assert rows[motion, 30.0]["estimate_mean_n"] == pytest.approx(30.0, abs=3.0)
+        lifted, pushed = rows[motion, 30.0]["calf_deflection_rad"], rows[motion, -30.0]["calf_deflection_rad"]
+        assert pushed < lifted - 0.05 and lifted < 0.0
     assert data["source"]["checkpoint"] == "checkpoints/ours"
