@@ -311,3 +311,80 @@ def test_falls_by_command_times_falls_from_the_last_command_change(smoke_run, tm
     assert data["robots"] == 4 and data["force_base_n"] == [0.0, 0.0, 60.0]
     assert 0.0 <= data["fell"] <= 1.0 and len(data["mean_estimate_n"]) == 3
     assert data["source"] == checkpoint.source(smoke_run)
+
+
+def test_standing_lift_reads_a_known_lift_three_ways(tmp_path):
+    """scripts/standing_lift.py on the shipped Ours: a 30 N lift reads about 30 N as deployed,
+    the noisy controller's actions scatter around the mean with the policy's own std, and the
+    JSON holds every reading for every lift."""
+    import importlib.util
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import forceloco
+    from forceloco.eval.controller import Controller
+
+    root = Path(__file__).parents[1]
+    script = root / "scripts" / "standing_lift.py"
+    spec = importlib.util.spec_from_file_location("standing_lift", script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    controller = Controller.load(root / "checkpoints" / "ours")
+    noisy = module.NoisyActions(controller, seed=0)
+    env = forceloco.make_env(512, seed=0, mode="eval")
+    env.reset()
+    obs = env.observation
+    mean, _ = controller(obs)
+    actions, _ = noisy(obs)
+    np.testing.assert_allclose((actions - mean).std(axis=0), noisy.std, rtol=0.15)
+
+    out = tmp_path / "lift.json"
+    args = ["checkpoints/ours", "--lifts", "30", "--robots", "2", "--seconds", "3", "--json", str(out)]
+    subprocess.run([sys.executable, str(script), *args], check=True, cwd=root, capture_output=True)
+    data = json.loads(out.read_text())
+    assert data["source"]["checkpoint"].startswith("checkpoints/ours")
+    assert set(data["readings"]) == set(module.READINGS)
+    for reading in data["readings"].values():
+        assert set(reading) == {"30"} and reading["30"]["falls"] == 0
+        assert 0.2 < reading["30"]["base_height_m"] < 0.3
+    assert data["readings"]["deployed"]["30"]["estimate_z_n"] == pytest.approx(30.0, abs=3.0)
+
+
+def test_estimator_finetune_fits_its_own_rollouts(tmp_path):
+    """scripts/estimator_finetune.py on the shipped Ours, tiny: the fine-tuned copy lowers
+    L_adapt on the samples it trained on and leaves the policy's own estimator untouched."""
+    import importlib.util
+    from pathlib import Path
+
+    import torch
+
+    from forceloco.eval.controller import Controller
+
+    root = Path(__file__).parents[1]
+    spec = importlib.util.spec_from_file_location(
+        "estimator_finetune", root / "scripts" / "estimator_finetune.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    controller = Controller.load(root / "checkpoints" / "ours")
+    before = {k: v.clone() for k, v in controller.policy.context.estimator.state_dict().items()}
+    torch.manual_seed(0)
+    data = module.collect(controller, robots=8, iterations=1, seed=0)
+    assert (
+        data["history"].shape == (8 * module.STEPS_PER_ITERATION, 450)
+        and data["standing"].dtype == torch.bool
+    )
+    train = torch.arange(data["targets"].shape[0])
+
+    def rmse(estimator) -> float:
+        err = module.force_errors(controller, estimator, data["history"], data["targets"])
+        return float(err.pow(2).sum(1).mean().sqrt())
+
+    tuned = module.finetune(controller, data, train, lr=1e-3, epochs=30, seed=0)
+    assert rmse(tuned) < 0.8 * rmse(controller.policy.context.estimator)
+    for name, value in controller.policy.context.estimator.state_dict().items():
+        assert torch.equal(value, before[name])
+    readings = module.lift_readings(controller, tuned, robots=1)
+    assert set(readings) == {f"{lift:g}" for lift in module.LIFTS}
+    assert controller.policy.context.estimator is not tuned
