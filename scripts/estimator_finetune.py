@@ -144,9 +144,8 @@ def main() -> None:
             if row["standing_lift_samples"]
             else "no samples"
         )
-        print(
-            f"| {name} | {row['force_rmse_n']:.2f} N | {lifted} ({row['standing_lift_samples']}) | {reading} N |"
-        )
+        count = row["standing_lift_samples"]
+        print(f"| {name} | {row['force_rmse_n']:.2f} N | {lifted} ({count}) | {reading} N |")
     if args.json:
         report = {
             "source": checkpoint.source(args.checkpoint),
