@@ -13,6 +13,7 @@ from forceloco.bench.command import bench
 from forceloco.errors import ForcelocoError, MissingFileError, UsageError
 from forceloco.eval.settings import CheckSettings, Settings
 from forceloco.render.play import play
+from forceloco.results import write_json
 
 CHECK_DEFAULTS, EVAL_DEFAULTS = CheckSettings(), Settings()  # tyro reads the defaults
 
@@ -199,9 +200,7 @@ def deploy(
         figures, text = simulated(runtime, seconds, command, leash, payload, force, sweep)
         print(text)
         if json is not None:
-            import json as json_lib
-
-            json.write_text(json_lib.dumps(figures, indent=2) + "\n")
+            write_json(json, figures)
             print(f"wrote {json}")
         return
     if leash is not None or payload or force is not None or sweep:

@@ -11,12 +11,12 @@ python scripts/average_checkpoints.py logs/ours_ell_s7 logs/ours_cpu_s7 --first 
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 from pathlib import Path
 
 import torch
 
+from forceloco.results import write_json
 from forceloco.train import checkpoint
 from forceloco.train.average import WeightAverage
 from forceloco.train.config import config_from_dict
@@ -48,7 +48,7 @@ def average_run(run: Path, out: Path, first: int, last: int) -> list[Path]:
             ckpt.update(average=average.state_dict(), config=config)
             written.append(out / path.name)
             checkpoint.write(written[-1], ckpt)
-    (out / "config.json").write_text(json.dumps(config, indent=2) + "\n")
+    write_json(out / "config.json", config)
     return written
 
 

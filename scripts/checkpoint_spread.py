@@ -18,6 +18,7 @@ from forceloco.eval import protocols
 from forceloco.eval.check import check
 from forceloco.eval.controller import Controller
 from forceloco.eval.settings import CheckSettings
+from forceloco.results import write_json
 from forceloco.robot import go1
 from forceloco.train import checkpoint
 from forceloco.train.config import config_from_dict
@@ -119,7 +120,7 @@ def main() -> None:
         "rows": rows,
         "spread": summary,
     }
-    (args.out / "spread.json").write_text(json.dumps(data, indent=2) + "\n")
+    write_json(args.out / "spread.json", data)
     text = table(rows)
     (args.out / "spread.md").write_text(text)
     print(text, end="")

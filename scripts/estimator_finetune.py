@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import copy
-import json
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +23,7 @@ from forceloco.eval import rollout
 from forceloco.eval.controller import Controller
 from forceloco.eval.settings import SETTLE_S
 from forceloco.nets.context import TARGETS
+from forceloco.results import write_json
 from forceloco.train import checkpoint
 
 STEPS_PER_ITERATION = 24  # the cpu preset's rollout length
@@ -154,8 +154,7 @@ def main() -> None:
             "epochs": args.epochs,
             "rows": rows,
         }
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(report, indent=2) + "\n")
+        write_json(args.json, report)
 
 
 if __name__ == "__main__":

@@ -12,7 +12,6 @@ python scripts/force_ladder.py checkpoints/ours --axis z --forces 30 40 45 50 55
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +21,7 @@ from forceloco.deploy.force_sweep import MOTIONS
 from forceloco.deploy.leash_trial import SETTLE_S
 from forceloco.deploy.sim_to_sim import PHYSICS
 from forceloco.deploy.single_robot import SimGo1, simulate
+from forceloco.results import write_json
 from forceloco.robot import go1
 
 
@@ -92,8 +92,7 @@ def main() -> None:
             "commands": MOTIONS,
             "rows": rows,
         }
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(report, indent=2) + "\n")
+        write_json(args.json, report)
 
 
 if __name__ == "__main__":

@@ -7,13 +7,13 @@ python scripts/leash_report.py checkpoints/ours docs/results/leash [--seconds 20
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 from forceloco.deploy.export import runtime_for
 from forceloco.deploy.leash_trial import leash_line, leash_trial, summarize, write_leash_report
 from forceloco.interaction.guidance import PAPER, GuidanceConfig
 from forceloco.interaction.tether import PATHS
+from forceloco.results import write_json
 
 TRIALS = [(path, "guided", "training") for path in PATHS]
 TRIALS += [(path, "paper", "training") for path in PATHS]
@@ -45,7 +45,7 @@ def main() -> None:
         print(leash_line(f"{path} {mapping} {physics}", summary), flush=True)
         done = len(rows) == len(TRIALS)
         report = {"source": runtime.source, "seconds": args.seconds, "complete": done, "trials": rows}
-        (args.out / "summary.json").write_text(json.dumps(report, indent=2) + "\n")  # partial results kept
+        write_json(args.out / "summary.json", report)  # partial results kept
     lines = ["| path | map | physics | " + " | ".join(COLUMNS) + " |", "|" + "---|" * (3 + len(COLUMNS))]
     for r in rows:
         cells = [r.get(c, float("nan")) for c in COLUMNS]

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import filecmp
-import json
 import shutil
 import tempfile
 import textwrap
@@ -17,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from forceloco.eval.figures import training_curves
+from forceloco.results import write_json
 from forceloco.train import checkpoint
 from forceloco.train.logger import csv_up_to, read_csv, time_spent
 from forceloco.train.run_folder import SESSIONS_FILE, precision_of, read_sessions
@@ -114,7 +114,7 @@ def main() -> None:
         shutil.copyfile(args.run / SESSIONS_FILE, args.dest / SESSIONS_FILE)
     else:  # a run from before sessions were recorded: none of the model shipped before
         (args.dest / SESSIONS_FILE).unlink(missing_ok=True)
-    (args.dest / "config.json").write_text(json.dumps(ckpt["config"], indent=2) + "\n")
+    write_json(args.dest / "config.json", ckpt["config"])
     label = ckpt["variant"]
     title = "\n".join(textwrap.wrap(f"{label}: {args.command}", 120, break_on_hyphens=False))
     training_curves({label: args.dest}, args.dest / "training_curves.png", title)

@@ -13,7 +13,6 @@ python scripts/standing_lift.py checkpoints/ours [--lifts 30 50 70] [--robots 16
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +21,7 @@ import forceloco
 from forceloco.eval import rollout
 from forceloco.eval.controller import Controller
 from forceloco.eval.settings import SETTLE_S
+from forceloco.results import write_json
 from forceloco.train import checkpoint
 
 READINGS = ("deployed", "action_noise", "true_force")
@@ -93,8 +93,7 @@ def main() -> None:
             "seed": args.seed,
             "readings": result,
         }
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(report, indent=2) + "\n")
+        write_json(args.json, report)
 
 
 if __name__ == "__main__":

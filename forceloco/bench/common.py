@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-import json
 import os
 import platform
 import resource
 import time
 from pathlib import Path
 from typing import Any
+
+from forceloco.results import write_json
 
 
 def machine() -> dict[str, Any]:
@@ -44,6 +45,5 @@ def report(title: str, rows: list[tuple[str, str]], result: dict[str, Any], json
     for name, value in rows:
         print(f"{name:<{width}}  {value}")
     if json_path is not None:
-        json_path.parent.mkdir(parents=True, exist_ok=True)
-        json_path.write_text(json.dumps({**result, "machine": machine()}, indent=2) + "\n")
+        write_json(json_path, {**result, "machine": machine()})
         print(f"wrote {json_path}")

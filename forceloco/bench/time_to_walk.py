@@ -12,6 +12,7 @@ from pathlib import Path
 
 from forceloco.bench.common import machine
 from forceloco.errors import UsageError
+from forceloco.results import write_json
 from forceloco.train import checkpoint
 from forceloco.train.config import config_from_dict, preset_config
 from forceloco.train.runner import Runner, newest_valid
@@ -143,7 +144,7 @@ def run(
                 "force_rmse_worst": None if not rmse else round(max(rmse.values()), 3),
             }
         )
-        json_path.write_text(json.dumps(result, indent=2) + "\n")
+        write_json(json_path, result)
     plot([json_path], json_path.with_suffix(".png"))
     print(f"wrote {json_path} and {json_path.with_suffix('.png')}")
     return result

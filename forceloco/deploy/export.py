@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import hashlib
 import io
-import json
 from pathlib import Path
 
 import torch
@@ -21,6 +20,7 @@ from forceloco.env import layout
 from forceloco.errors import UsageError
 from forceloco.interaction.leash import trained_limits
 from forceloco.nets.actor_critic import ActorCritic
+from forceloco.results import write_json
 from forceloco.train import checkpoint
 from forceloco.train.average import policy_weights
 from forceloco.train.config import config_from_dict
@@ -97,7 +97,7 @@ def export(path: Path, out: Path) -> Path:
     model = onnx_bytes(module)
     (out / MODEL_FILE).write_bytes(model)
     spec["model_sha256"] = hashlib.sha256(model).hexdigest()  # the runtime verifies it on load
-    (out / LAYOUT_FILE).write_text(json.dumps(spec, indent=2) + "\n")
+    write_json(out / LAYOUT_FILE, spec)
     return out
 
 

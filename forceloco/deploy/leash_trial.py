@@ -5,7 +5,6 @@ estimate; their summaries (tracking, force error, heading, chatter, stops) and r
 from __future__ import annotations
 
 import csv
-import json
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +16,7 @@ from forceloco.eval import metrics
 from forceloco.interaction.guidance import GuidanceConfig
 from forceloco.interaction.heading import THRESHOLD, heading_reference
 from forceloco.interaction.tether import HandlePath, PathName, distance_to_path
+from forceloco.results import write_json
 from forceloco.robot import go1
 from forceloco.robot.model import Contacts
 
@@ -208,5 +208,5 @@ def write_leash_report(result: dict[str, np.ndarray], out: Path, title: str, sou
     summary = summarize(result)
     write_csv(result, out / "leash.csv")
     leash_figure(result, out / "leash.png", title)
-    (out / "summary.json").write_text(json.dumps({"source": source, **summary}, indent=2) + "\n")
+    write_json(out / "summary.json", {"source": source, **summary})
     return summary

@@ -8,7 +8,6 @@ a sustained ±30 N force along each base axis; componentwise RMSE of the estimat
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +16,7 @@ import forceloco
 from forceloco.eval import metrics, rollout
 from forceloco.eval.controller import Controller
 from forceloco.eval.settings import SETTLE_S, CheckSettings, friction_cone
+from forceloco.results import write_json
 from forceloco.train import checkpoint
 
 WALK_E_VEL_MAX = 0.2
@@ -160,5 +160,5 @@ def check(
         print(f"  force: {est['note']}")
     print(f"  pass: walks {result['pass']['walks']}, estimates force {result['pass']['estimates_force']}")
     if json_path is not None:
-        json_path.write_text(json.dumps(result, indent=2) + "\n")
+        write_json(json_path, result)
     return result

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 import time
 import warnings
 from pathlib import Path
@@ -19,6 +18,7 @@ from forceloco.env import Go1Env, layout
 from forceloco.errors import UsageError
 from forceloco.hardware import machine
 from forceloco.nets.actor_critic import ActorCritic
+from forceloco.results import write_json
 from forceloco.train import checkpoint
 from forceloco.train.average import WeightAverage
 from forceloco.train.config import TrainConfig, config_from_dict
@@ -223,7 +223,7 @@ class Runner:
     def open_logger(self) -> RunLogger:
         """Create the run folder, write its config and open its logs at the current iteration."""
         self.run_dir.mkdir(parents=True, exist_ok=True)
-        (self.run_dir / "config.json").write_text(json.dumps(to_dict(self.cfg), indent=2) + "\n")
+        write_json(self.run_dir / "config.json", to_dict(self.cfg))
         return RunLogger(self.run_dir, self.iteration)
 
     def train(self, progress: bool = True) -> Path:
