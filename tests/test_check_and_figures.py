@@ -315,12 +315,16 @@ def test_falls_by_command_times_falls_from_the_last_command_change(smoke_run, tm
 
 def test_standing_lift_reads_a_known_lift_three_ways(tmp_path):
     """scripts/standing_lift.py on the shipped Ours: a 30 N lift reads about 30 N as deployed,
-    the noisy controller's actions scatter around the mean with the policy's own std, and the
-    JSON holds every reading for every lift."""
+    the noisy controller's actions scatter around the mean with the policy's own std, the calf
+    changes come out as computed by hand, the attribution's segments add up to the estimate's
+    change, and the JSON holds every reading for every lift (a larger lift: the knee sags less
+    while its target bends more)."""
     import importlib.util
     import subprocess
     import sys
     from pathlib import Path
+
+    import torch
 
     import forceloco
     from forceloco.eval.controller import Controller
@@ -339,16 +343,32 @@ def test_standing_lift_reads_a_known_lift_three_ways(tmp_path):
     actions, _ = noisy(obs)
     np.testing.assert_allclose((actions - mean).std(axis=0), noisy.std, rtol=0.15)
 
+    from forceloco.env import layout
+
+    low = torch.zeros(layout.HISTORY_SIZE)
+    high = low.clone().view(layout.HISTORY_LENGTH, layout.POLICY.size)
+    high[:, layout.POLICY.slice("joint_pos")] = torch.tensor([0.0, 0.0, 0.1] * 4)
+    high[:, layout.POLICY.slice("last_action")] = torch.tensor([0.3, 0.3, -0.5] * 4)
+    high = high.flatten()
+    change = module.calf_change(low, high)  # q_des = q_nominal + 0.2 a
+    assert change == {"calf_q_change_rad": pytest.approx(0.1), "calf_q_des_change_rad": pytest.approx(-0.1)}
+    parts = module.attribution(controller, low, high)
+    total = parts["estimate_high_n"] - parts["estimate_low_n"]
+    assert sum(parts["segments_n"].values()) == pytest.approx(total, abs=0.02 * abs(total) + 0.1)
+    assert set(parts["segments_n"]) == {seg.name for seg in layout.POLICY.segments}
+
     out = tmp_path / "lift.json"
-    args = ["checkpoints/ours", "--lifts", "30", "--robots", "2", "--seconds", "3", "--json", str(out)]
+    args = ["checkpoints/ours", "--lifts", "30", "50", "--robots", "2", "--seconds", "3", "--json", str(out)]
     subprocess.run([sys.executable, str(script), *args], check=True, cwd=root, capture_output=True)
     data = json.loads(out.read_text())
     assert data["source"]["checkpoint"].startswith("checkpoints/ours")
     assert set(data["readings"]) == set(module.READINGS)
     for reading in data["readings"].values():
-        assert set(reading) == {"30"} and reading["30"]["falls"] == 0
+        assert set(reading) == {"30", "50"} and reading["30"]["falls"] == 0
         assert 0.2 < reading["30"]["base_height_m"] < 0.3
     assert data["readings"]["deployed"]["30"]["estimate_z_n"] == pytest.approx(30.0, abs=3.0)
+    assert data["attribution"]["lifts_n"] == [30.0, 50.0]
+    assert data["attribution"]["calf_q_des_change_rad"] < 0.0 < data["attribution"]["calf_q_change_rad"]
 
 
 def test_estimator_finetune_fits_its_own_rollouts(tmp_path):
