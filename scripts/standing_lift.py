@@ -127,7 +127,8 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", type=Path)
     args = parser.parse_args()
-    if not Controller.load(args.checkpoint).policy.context.estimates_targets:
+    controller = Controller.load(args.checkpoint)  # as deployed: the guard and the attribution
+    if not controller.policy.context.estimates_targets:
         parser.error(f"{args.checkpoint} has no force estimate to read (an ours checkpoint has)")
     if args.seconds <= SETTLE_S:
         parser.error(f"--seconds must exceed the {SETTLE_S} s settling time")
@@ -139,7 +140,7 @@ def main() -> None:
         text = " | ".join(f"{c['estimate_z_n']:+.1f}, {c['base_height_m']:.3f}" for c in cells)
         print(f"| {lift:+g} | {text} |")
     low, high = int(np.argmin(args.lifts)), int(np.argmax(args.lifts))
-    parts = attribution(Controller.load(args.checkpoint), histories[low], histories[high])
+    parts = attribution(controller, histories[low], histories[high])
     parts["lifts_n"] = [args.lifts[low], args.lifts[high]]
     print(
         f"\nintegrated gradients, deployed {args.lifts[low]:+g} → {args.lifts[high]:+g} N: estimate "
