@@ -78,13 +78,9 @@ def lift_readings(controller: Controller, estimator: torch.nn.Module, robots: in
     live = controller.policy.context.estimator
     controller.policy.context.estimator = estimator
     try:
-        env = forceloco.make_env(
-            len(LIFTS) * robots, seed=0, mode="eval", friction_cone=controller.friction_cone
-        )
-        env.reset()
-        env.set_force(np.repeat([[0.0, 0.0, lift] for lift in LIFTS], robots, axis=0))
-        env.set_command(np.zeros(3))
-        res = rollout.run(env, controller, round(6.0 / env.dt), conditions=len(LIFTS))
+        forces = np.array([[0.0, 0.0, lift] for lift in LIFTS])
+        physics = {"friction_cone": controller.friction_cone}
+        res, _ = rollout.standing_under(controller, forces, robots, 6.0, seed=0, physics=physics)
     finally:
         controller.policy.context.estimator = live
     after = res.time > SETTLE_S

@@ -21,7 +21,6 @@ from pathlib import Path
 import numpy as np
 import torch
 
-import forceloco
 from forceloco.env import layout
 from forceloco.eval import rollout
 from forceloco.eval.controller import Controller
@@ -57,12 +56,9 @@ def readings(
     for reading in READINGS:
         controller = Controller.load(path, true_estimates=reading == "true_force")
         actor = NoisyActions(controller, seed) if reading == "action_noise" else controller
-        forces = np.repeat([[0.0, 0.0, lift] for lift in lifts], robots, axis=0)
-        env = forceloco.make_env(len(forces), seed=seed, mode="eval", friction_cone=controller.friction_cone)
-        env.reset()
-        env.set_force(forces)
-        env.set_command(np.zeros(3))
-        res = rollout.run(env, actor, round(seconds / env.dt), conditions=len(lifts))
+        forces = np.array([[0.0, 0.0, lift] for lift in lifts])
+        physics = {"friction_cone": controller.friction_cone}
+        res, env = rollout.standing_under(actor, forces, robots, seconds, seed, physics=physics)
         after = res.time > SETTLE_S
         out[reading] = {
             f"{lift:g}": {

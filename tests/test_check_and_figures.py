@@ -109,6 +109,18 @@ def test_fall_details_find_the_last_command_change():
     ]
 
 
+def test_standing_under_holds_each_condition_force_on_its_robots_with_a_zero_command(smoke_run):
+    from forceloco.eval import rollout
+    from forceloco.eval.controller import Controller
+
+    forces = np.array([[0.0, 0.0, -30.0], [20.0, 0.0, 0.0], [0.0, -10.0, 5.0]])
+    res, env = rollout.standing_under(Controller.load(smoke_run), forces, robots=2, seconds=0.3, seed=1)
+    assert env.num_envs == 6 and res.robots == 2 and res.d_vel.shape == (15, 3)
+    np.testing.assert_array_equal(env.state.command, np.zeros((6, 3)))
+    np.testing.assert_allclose(res.traces["force"], np.broadcast_to(forces, (15, 3, 3)), atol=1e-9)
+    assert env.cfg.mode == "eval"
+
+
 def test_true_estimates_replace_only_v_and_xi_in_the_actor_input(smoke_run):
     import torch
 

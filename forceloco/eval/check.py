@@ -94,11 +94,7 @@ def force(
     physics: dict | None = None,
 ) -> dict:
     conditions = force_conditions()
-    env = forceloco.make_env(len(conditions) * robots, seed=seed, mode="eval", **(physics or {}))
-    env.reset()
-    env.set_force(np.repeat(conditions, robots, axis=0))
-    env.set_command(np.zeros(3))
-    res = rollout.run(env, controller, round(seconds / env.dt), len(conditions), progress=progress)
+    res, _ = rollout.standing_under(controller, conditions, robots, seconds, seed, progress, physics)
     if np.isnan(res.d_force).all():
         return {"force_rmse_n": None, "note": f"variant {controller.variant!r} has no force estimate"}
     after = res.time > SETTLE_S

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from tqdm import tqdm
 
+import forceloco
 from forceloco.env import Go1Env, layout
 from forceloco.env.spatial import quat_to_rotmat, to_base
 from forceloco.errors import UsageError
@@ -159,3 +160,22 @@ def run(
         down=(down & (fall_step < 0)).reshape(conditions, robots),
         **out,
     )
+
+
+def standing_under(
+    controller: Controller,
+    forces: np.ndarray,
+    robots: int,
+    seconds: float,
+    seed: int,
+    progress: bool = False,
+    physics: dict | None = None,
+) -> tuple[Rollout, Go1Env]:
+    """A fresh eval env of C·R robots given a zero command, condition c held under the fixed
+    base-frame force `forces[c]` (C, 3), N, for `seconds`, s; the rollout and the env at its
+    end. `physics`: env overrides, e.g. {"friction_cone": "elliptic"}."""
+    env = forceloco.make_env(len(forces) * robots, seed=seed, mode="eval", **(physics or {}))
+    env.reset()
+    env.set_force(np.repeat(forces, robots, axis=0))
+    env.set_command(np.zeros(3))
+    return run(env, controller, round(seconds / env.dt), len(forces), progress=progress), env
