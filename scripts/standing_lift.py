@@ -48,16 +48,17 @@ class NoisyActions:
 
 
 def readings(
-    path: Path, lifts: list[float], robots: int, seconds: float, seed: int
+    controller: Controller, lifts: list[float], robots: int, seconds: float, seed: int
 ) -> tuple[dict[str, dict], torch.Tensor]:
     """Per reading, per lift (N): mean estimated f_z (N) and base height (m) after settling;
-    and the deployed robots' mean raw history per lift at the end (len(lifts), 450)."""
+    and the deployed robots' mean raw history per lift at the end (len(lifts), 450). The three
+    readings share the deployed `controller`'s policy."""
+    true_force = Controller(controller.policy, controller.source, True, controller.friction_cone)
+    actors = dict(zip(READINGS, (controller, NoisyActions(controller, seed), true_force), strict=True))
+    forces = np.array([[0.0, 0.0, lift] for lift in lifts])
+    physics = {"friction_cone": controller.friction_cone}
     out = {}
-    for reading in READINGS:
-        controller = Controller.load(path, true_estimates=reading == "true_force")
-        actor = NoisyActions(controller, seed) if reading == "action_noise" else controller
-        forces = np.array([[0.0, 0.0, lift] for lift in lifts])
-        physics = {"friction_cone": controller.friction_cone}
+    for reading, actor in actors.items():
         res, env = rollout.standing_under(actor, forces, robots, seconds, seed, physics=physics)
         after = res.time > SETTLE_S
         out[reading] = {
@@ -123,12 +124,12 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", type=Path)
     args = parser.parse_args()
-    controller = Controller.load(args.checkpoint)  # as deployed: the guard and the attribution
+    controller = Controller.load(args.checkpoint)  # as deployed: the guard, readings, attribution
     if not controller.policy.context.estimates_targets:
         parser.error(f"{args.checkpoint} has no force estimate to read (an ours checkpoint has)")
     if args.seconds <= SETTLE_S:
         parser.error(f"--seconds must exceed the {SETTLE_S} s settling time")
-    result, histories = readings(args.checkpoint, args.lifts, args.robots, args.seconds, args.seed)
+    result, histories = readings(controller, args.lifts, args.robots, args.seconds, args.seed)
     print("| lift f_z (N) | " + " | ".join(f"{r}: estimate (N), height (m)" for r in READINGS) + " |")
     print("|---|" + "---|" * len(READINGS))
     for lift in args.lifts:
