@@ -50,4 +50,5 @@ if [ ! -f "$OUT/spread/spread.json" ]; then  # refused (exit 2) when $RUN lacks 
   [ "$rc" -ne 2 ] || echo "the spread is not measured: rerun this script where $RUN holds its last five checkpoints" >&2
   [ "$rc" -eq 0 ] || [ "$rc" -eq 2 ] || exit "$rc"
 fi
+"$BIN/python" scripts/acceptance_table.py "$DEST" --json "$OUT/targets.json" --md "$OUT/targets.md"
 echo "wrote $OUT"

@@ -420,3 +420,71 @@ def test_estimator_finetune_fits_its_own_rollouts(tmp_path):
     readings = module.lift_readings(controller, tuned, robots=1)
     assert set(readings) == {f"{lift:g}" for lift in module.LIFTS}
     assert controller.policy.context.estimator is not tuned
+
+
+def test_acceptance_table_marks_each_target_met_or_missed(tmp_path, monkeypatch):
+    """scripts/acceptance_table.py on hand-made acceptance files: each bar is met or missed as
+    the figures say, an absent spread is "not measured", a missing file is named."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).parents[1] / "scripts" / "acceptance_table.py"
+    spec = importlib.util.spec_from_file_location("acceptance_table", script)
+    module = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "acceptance_table", module)  # for its dataclass
+    spec.loader.exec_module(module)
+
+    def shipped(name, e_vel, falls, rmse, survival, worst, bias, spread):
+        acceptance = tmp_path / name / "acceptance"
+        (acceptance / "survival").mkdir(parents=True)
+        fall_details = [{"since_command_change_s": 0.5}] * falls
+        check_data = {"walking": {"e_vel": e_vel, "falls": falls, "fall_details": fall_details}}
+        check_data["force"] = {"force_rmse_n": {"+x": 1.0, "-z": rmse}}
+        (acceptance / "check.json").write_text(json.dumps(check_data))
+        rows = [
+            {"motion": "standing", "case": "+50 N z", "menagerie": {"force_rmse_n": worst}},
+            {"motion": "walking", "case": "no force", "menagerie": {"force_rmse_n": 0.5}},
+        ]
+        summary = {"worst_force_rmse_n": worst, "walking_bias_n": bias, "falls": 0}
+        (acceptance / "sweep.json").write_text(json.dumps({"rows": rows, "summary": {"menagerie": summary}}))
+        x, y, z = survival
+        rates = {"x": x, "y": y, "z": z, "mean": (x + y + z) / 3}
+        (acceptance / "survival" / "summary.json").write_text(
+            json.dumps({"variants": {"ours": {"survival": rates}}})
+        )
+        if spread:
+            (acceptance / "spread").mkdir()
+            ranges = {"survival_mean": {"min": 0.9, "max": 0.92}, "E_vel": {"min": 0.05, "max": 0.06}}
+            (acceptance / "spread" / "spread.json").write_text(json.dumps({"spread": ranges}))
+        return tmp_path / name
+
+    good = shipped("good", 0.05, 0, 2.9, (1.0, 0.99, 0.91), 3.9, [1.4, -1.5, 0.0], spread=True)
+    bad = shipped("bad", 0.07, 2, 3.1, (1.0, 1.0, 0.85), 4.1, [0.0, -1.6, 0.0], spread=False)
+    assessed = {str(p): module.assess(module.load(p)) for p in (good, bad)}
+    met = {name: [r["met"] for r in a["rows"]] for name, a in assessed.items()}
+    # E_vel, falls, ±30 N RMSE, each case, mean, Menagerie worst, walking bias, falls, spread
+    assert met[str(good)] == [True, True, True, True, True, True, True, True, None]
+    # bad: mean (1 + 1 + 0.85) / 3 = 0.95 ≥ 0.946 although z misses its 90 %
+    assert met[str(bad)] == [False, False, False, False, True, False, False, True, None]
+    assert (assessed[str(good)]["met"], assessed[str(bad)]["met"], assessed[str(bad)]["bars"]) == (8, 2, 8)
+    good_rows, bad_rows = assessed[str(good)]["rows"], assessed[str(bad)]["rows"]
+    assert bad_rows[1]["figure"] == "2 (0.50, 0.50 s after a command change)"
+    assert bad_rows[2]["figure"] == "3.10 N (−z)" and good_rows[5]["figure"] == "3.90 N (standing, +50 N z)"
+    assert good_rows[6]["figure"] == "+1.40 / −1.50 / +0.00 N"
+    assert good_rows[8]["figure"] == "survival mean 90.0–92.0 %, E_vel 0.050–0.060"
+    assert bad_rows[8]["figure"] == "not measured"
+    lines = module.table(assessed).splitlines()
+    assert lines[2] == "| `forceloco check` E_vel | **0.050** | 0.070 | ≤ 0.06 |"
+    assert lines[-1] == "| bars met | 8 of 8 | 2 of 8 | |"
+
+    out = ["--json", str(tmp_path / "t.json"), "--md", str(tmp_path / "t.md")]
+    monkeypatch.setattr(sys, "argv", ["acceptance_table.py", str(good), str(bad), *out])
+    module.main()
+    assert json.loads((tmp_path / "t.json").read_text())["targets"] == json.loads(json.dumps(assessed))
+    assert (tmp_path / "t.md").read_text() == module.table(assessed)
+
+    (good / "acceptance" / "sweep.json").unlink()
+    monkeypatch.setattr(sys, "argv", ["acceptance_table.py", str(good)])
+    with pytest.raises(SystemExit, match=r"sweep\.json is missing: run `bash scripts/acceptance\.sh"):
+        module.main()

@@ -25,6 +25,7 @@ def reproduce(tmp: Path, while_running=None) -> subprocess.CompletedProcess:
     scripts = (
         "ship_checkpoint.py",
         "acceptance.sh",
+        "acceptance_table.py",
         "checkpoint_spread.py",
         "deployment_results.sh",
         "leash_report.py",
@@ -118,6 +119,9 @@ def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
     assert json.loads((accepted / "survival" / "summary.json").read_text())["robots"]["survival"] == 2
     spread = json.loads((accepted / "spread" / "spread.json").read_text())
     assert [row["iteration"] for row in spread["rows"]] == [2, 3]
+    targets = json.loads((accepted / "targets.json").read_text())["targets"]
+    (targets,) = targets.values()  # the one folder, the shipped Ours
+    assert targets["bars"] == 8 and "survival mean" in targets["rows"][-1]["figure"]
     # and through the deployment path: the sim-to-sim scenarios and all 18 leash trials, each
     # naming the shipped file
     ours = checkpoint.source(tmp_path / "checkpoints" / "ours")["sha256"]
