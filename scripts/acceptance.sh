@@ -2,7 +2,8 @@
 # A shipped checkpoint against the recipe's targets (docs/training.md, "Weight averaging"):
 #   forceloco check; the Menagerie force sweep; Table IV survival with 1024 robots per case;
 #   the spread of `forceloco check` and survival over the run's last five checkpoints; all on
-#   the friction cone the checkpoint trained on (its env.friction_cone).
+#   the friction cone the checkpoint trained on (its env.friction_cone). It ends with the table
+#   of the targets met (scripts/acceptance_table.py: DEST/acceptance/targets.{md,json}).
 # Each step writes its files under DEST/acceptance/ and is skipped when they exist, so a
 # rerun continues where an interrupted one stopped.
 #

@@ -1,4 +1,4 @@
-"""The recipe's targets (docs/training.md, "The cpu recipe") met or missed by one or more
+"""The recipe's targets (docs/training.md, "Weight averaging") met or missed by one or more
 shipped folders, from the files `scripts/acceptance.sh` wrote in each folder's acceptance/: a
 Markdown table with a column per folder (a met bar in bold) and the count of bars met.
 
@@ -13,7 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from forceloco.deploy.force_sweep import WALKING_BIAS_MAX, WORST_RMSE_MAX
+from forceloco.deploy.force_sweep import WALKING_BIAS_MAX, WORST_RMSE_MAX  # the sweep's own bars
 from forceloco.results import write_json
 
 E_VEL_MAX = 0.06  # `forceloco check`: pooled tracking score over the full command ranges
@@ -118,19 +118,19 @@ TARGETS = (
         "Menagerie sweep: worst force RMSE",
         f"≤ {WORST_RMSE_MAX:g} N",
         lambda f: f"{_menagerie(f)['worst_force_rmse_n']:.2f} N ({_worst_sweep_case(f['sweep'])})",
-        lambda f: _menagerie(f)["worst_force_rmse_n"] <= WORST_RMSE_MAX,
+        lambda f: f["sweep"]["pass"]["worst_force_rmse"],
     ),
     Target(
         "Menagerie sweep: no-load walking bias x / y / z",
         f"≤ {WALKING_BIAS_MAX:g} N",
         lambda f: _minus(" / ".join(f"{b:+.2f}" for b in _menagerie(f)["walking_bias_n"])) + " N",
-        lambda f: max(abs(b) for b in _menagerie(f)["walking_bias_n"]) <= WALKING_BIAS_MAX,
+        lambda f: f["sweep"]["pass"]["walking_bias"],
     ),
     Target(
         "Menagerie sweep: falls",
         "0",
         lambda f: f"{_menagerie(f)['falls']} in {len(f['sweep']['rows'])} cases",
-        lambda f: _menagerie(f)["falls"] == 0,
+        lambda f: f["sweep"]["pass"]["no_falls"],
     ),
     Target(
         "spread over the run's last five checkpoints",

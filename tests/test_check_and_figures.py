@@ -435,7 +435,7 @@ def test_acceptance_table_marks_each_target_met_or_missed(tmp_path, monkeypatch)
     monkeypatch.setitem(sys.modules, "acceptance_table", module)  # for its dataclass
     spec.loader.exec_module(module)
 
-    def shipped(name, e_vel, falls, rmse, survival, worst, bias, spread):
+    def shipped(name, e_vel, falls, rmse, survival, worst, bias, sweep_pass, spread):
         acceptance = tmp_path / name / "acceptance"
         (acceptance / "survival").mkdir(parents=True)
         fall_details = [{"since_command_change_s": 0.5}] * falls
@@ -447,7 +447,9 @@ def test_acceptance_table_marks_each_target_met_or_missed(tmp_path, monkeypatch)
             {"motion": "walking", "case": "no force", "menagerie": {"force_rmse_n": 0.5}},
         ]
         summary = {"worst_force_rmse_n": worst, "walking_bias_n": bias, "falls": 0}
-        (acceptance / "sweep.json").write_text(json.dumps({"rows": rows, "summary": {"menagerie": summary}}))
+        sweep = {"rows": rows, "summary": {"menagerie": summary}}  # pass: the sweep's own verdict
+        sweep["pass"] = dict(zip(("worst_force_rmse", "walking_bias", "no_falls"), sweep_pass, strict=True))
+        (acceptance / "sweep.json").write_text(json.dumps(sweep))
         x, y, z = survival
         rates = {"x": x, "y": y, "z": z, "mean": (x + y + z) / 3}
         (acceptance / "survival" / "summary.json").write_text(
@@ -459,8 +461,10 @@ def test_acceptance_table_marks_each_target_met_or_missed(tmp_path, monkeypatch)
             (acceptance / "spread" / "spread.json").write_text(json.dumps({"spread": ranges}))
         return tmp_path / name
 
-    good = shipped("good", 0.05, 0, 2.9, (1.0, 0.99, 0.91), 3.9, [1.4, -1.5, 0.0], spread=True)
-    bad = shipped("bad", 0.07, 2, 3.1, (1.0, 1.0, 0.85), 4.1, [0.0, -1.6, 0.0], spread=False)
+    good = shipped("good", 0.05, 0, 2.9, (1.0, 0.99, 0.91), 3.9, [1.4, -1.5, 0.0], (True,) * 3, spread=True)
+    bad = shipped(
+        "bad", 0.07, 2, 3.1, (1.0, 1.0, 0.85), 4.1, [0.0, -1.6, 0.0], (False, False, True), spread=False
+    )
     assessed = {str(p): module.assess(module.load(p)) for p in (good, bad)}
     met = {name: [r["met"] for r in a["rows"]] for name, a in assessed.items()}
     # E_vel, falls, ±30 N RMSE, each case, mean, Menagerie worst, walking bias, falls, spread
