@@ -62,15 +62,22 @@ def _fall_figure(check: dict) -> str:
     return f"{walking['falls']}{when}"
 
 
+def _span(low: float, high: float, fmt: str) -> str:
+    """The range low–high, or one figure where both ends print the same."""
+    low, high = format(low, fmt), format(high, fmt)
+    return low if low == high else f"{low}–{high}"
+
+
 def _spread_figure(spread: dict | None) -> str:
     if spread is None:
         return "not measured"
     s = spread["spread"]
-    parts = [f"survival mean {100 * s['survival_mean']['min']:.1f}–{100 * s['survival_mean']['max']:.1f} %"]
-    parts.append(f"E_vel {s['E_vel']['min']:.3f}–{s['E_vel']['max']:.3f}")
+    mean = s["survival_mean"]
+    parts = [f"survival mean {_span(100 * mean['min'], 100 * mean['max'], '.1f')} %"]
+    parts.append(f"E_vel {_span(s['E_vel']['min'], s['E_vel']['max'], '.3f')}")
     if "force_rmse_worst" in s:
         rmse = s["force_rmse_worst"]
-        parts.append(f"worst ±30 N RMSE {rmse['min']:.2f}–{rmse['max']:.2f} N")
+        parts.append(f"worst ±30 N RMSE {_span(rmse['min'], rmse['max'], '.2f')} N")
     return ", ".join(parts)
 
 

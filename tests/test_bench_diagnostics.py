@@ -1,14 +1,18 @@
 """The training diagnostics: time to walk (train for wall minutes, check along the way), the
-KL attribution of one PPO update, and the soak benchmarks (shortened)."""
+KL attribution of one PPO update, the update's arithmetic count, and the soak benchmarks
+(shortened)."""
 
 import csv
 import json
 from pathlib import Path
 
 import pytest
+from torch import nn
 
-from forceloco.bench import kl, time_to_walk
+from forceloco.algo.ppo import PPOConfig
+from forceloco.bench import kl, learn, time_to_walk
 from forceloco.errors import UsageError
+from forceloco.nets.actor_critic import ActorCritic
 from forceloco.train import checkpoint
 
 CHECKPOINT = Path(__file__).resolve().parents[1] / "checkpoints" / "ours"
@@ -70,3 +74,27 @@ def test_soak_benchmarks_count_slow_ticks_nan_leaks_and_divergences(tmp_path):
     env = soak.env_soak(env_steps=2_000, num_envs=16)
     assert env["env_steps"] == 2_000 - 2_000 % 16 and env["non_finite_observation_values"] == 0
     assert env["diverged_resets"] >= 0 and env["force_max_n"] == 140.0
+
+
+def test_update_flop_counts_every_matrix_product_of_the_update():
+    """A known network shape in, its FLOP count out: per sample and epoch the update runs the
+    estimator, actor and critic forward (F multiply-adds), the weight gradients (F) and the
+    input gradients of every layer but the two whose inputs are data (the estimator's and the
+    critic's first), each multiply-add 2 FLOP."""
+    policy = ActorCritic("ours")
+    num_envs, steps = 32, 3
+    cfg = PPOConfig()
+    assert cfg.schedule_kl == "policy"  # no extra actor forward for the schedule's KL
+
+    def linears(module):
+        return [m for m in module.modules() if isinstance(m, nn.Linear)]
+
+    def macs(layers):
+        return sum(m.in_features * m.out_features for m in layers)
+
+    nets = [policy.context.estimator, policy.actor, policy.critic]
+    forward = sum(macs(linears(net)) for net in nets)
+    data_fed = macs([linears(policy.context.estimator)[0], linears(policy.critic)[0]])
+    per_sample = forward + forward + (forward - data_fed)
+    expected = 2 * cfg.epochs * num_envs * steps * per_sample
+    assert learn.update_flop(policy, learn.random_rollout(num_envs, steps)) == expected

@@ -457,7 +457,7 @@ def test_acceptance_table_marks_each_target_met_or_missed(tmp_path, monkeypatch)
         )
         if spread:
             (acceptance / "spread").mkdir()
-            ranges = {"survival_mean": {"min": 0.9, "max": 0.92}, "E_vel": {"min": 0.05, "max": 0.06}}
+            ranges = {"survival_mean": {"min": 0.9, "max": 0.92}, "E_vel": {"min": 0.0501, "max": 0.0498}}
             (acceptance / "spread" / "spread.json").write_text(json.dumps({"spread": ranges}))
         return tmp_path / name
 
@@ -476,7 +476,8 @@ def test_acceptance_table_marks_each_target_met_or_missed(tmp_path, monkeypatch)
     assert bad_rows[1]["figure"] == "2 (0.50, 0.50 s after a command change)"
     assert bad_rows[2]["figure"] == "3.10 N (−z)" and good_rows[5]["figure"] == "3.90 N (standing, +50 N z)"
     assert good_rows[6]["figure"] == "+1.40 / −1.50 / +0.00 N"
-    assert good_rows[8]["figure"] == "survival mean 90.0–92.0 %, E_vel 0.050–0.060"
+    # E_vel 0.0498–0.0501 prints as one figure: both ends read 0.050
+    assert good_rows[8]["figure"] == "survival mean 90.0–92.0 %, E_vel 0.050"
     assert bad_rows[8]["figure"] == "not measured"
     lines = module.table(assessed).splitlines()
     assert lines[2] == "| `forceloco check` E_vel | **0.050** | 0.070 | ≤ 0.06 |"

@@ -5,6 +5,12 @@ rsl-rl-lib is installed only for this benchmark (`pip install rsl-rl-lib==5.5.1`
 given the very same modules (estimator → actor composite on [o_t; h_t]) and critic, with the
 same initial weights; it cannot add the estimation loss, so forceloco's update does strictly
 more work (L_adapt and its backward).
+
+Beside the times it counts the update's arithmetic (torch's FlopCounterMode: the matrix
+products of every forward and backward) and measures the machine's rate on one matrix product
+of the update's widest layer shape, so the update's speed reads as a share of what this CPU's
+matrix units deliver, and `update_floor_s` is the least time any update of these networks and
+PPO settings can take here.
 """
 
 from __future__ import annotations
@@ -16,6 +22,7 @@ from pathlib import Path
 
 import torch
 from torch import nn
+from torch.utils.flop_counter import FlopCounterMode
 
 from forceloco.algo.ppo import PPO, PPOConfig, precision
 from forceloco.algo.storage import RolloutStorage
@@ -64,6 +71,31 @@ def time_ours(policy: ActorCritic, rollout, bf16: bool) -> tuple[float, dict]:
     start = time.perf_counter()
     losses = algo.update(storage)
     return time.perf_counter() - start, losses
+
+
+def update_flop(policy: ActorCritic, rollout) -> int:
+    """Floating-point operations of one forceloco update on `rollout` (matrix products of the
+    forwards and backwards, 2·m·n·k each; untimed, on a copy)."""
+    policy = copy.deepcopy(policy)
+    storage = fill_ours(policy, rollout, bf16=False)
+    algo = PPO(policy, PPOConfig(bf16=False))
+    with FlopCounterMode(display=False) as counter:
+        algo.update(storage)
+    return counter.get_total_flops()
+
+
+def matmul_rate(rows: int, inner: int, outer: int, bf16: bool, seconds: float = 0.5) -> float:
+    """FLOP/s of (rows × inner) @ (inner × outer) on this machine, fp32 or under the update's
+    bf16 autocast, over at least `seconds` after a warm-up."""
+    g = torch.Generator().manual_seed(0)
+    a, b = torch.randn(rows, inner, generator=g), torch.randn(inner, outer, generator=g)
+    with precision(bf16):
+        a @ b
+        reps, start = 0, time.perf_counter()
+        while (elapsed := time.perf_counter() - start) < seconds or reps < 3:
+            a @ b
+            reps += 1
+    return 2 * rows * inner * outer * reps / elapsed
 
 
 class _ComposedActor(nn.Module):
@@ -129,6 +161,11 @@ def run(num_envs: int = 4096, steps: int = 24, json_path: Path | None = None) ->
     rsl, rsl_losses = time_rsl_rl(policy, rollout)
     fp32, fp32_losses = time_ours(policy, rollout, bf16=False)
     bf16, bf16_losses = time_ours(policy, rollout, bf16=True)
+    flop = update_flop(policy, rollout)
+    widest = max((m for m in policy.modules() if isinstance(m, nn.Linear)), key=lambda m: m.weight.numel())
+    shape = (num_envs * steps // PPOConfig().minibatches, widest.in_features, widest.out_features)
+    rate = {name: matmul_rate(*shape, bf16=name == "bf16") for name in ("fp32", "bf16")}
+    gflops = {"fp32": flop / fp32 / 1e9, "bf16": flop / bf16 / 1e9}
     result = {
         "benchmark": "ppo_update",
         "samples": num_envs * steps,
@@ -139,6 +176,11 @@ def run(num_envs: int = 4096, steps: int = 24, json_path: Path | None = None) ->
         "forceloco_bf16_s": bf16,
         "speedup_fp32_vs_rsl_rl": rsl / fp32,
         "speedup_bf16_vs_rsl_rl": rsl / bf16,
+        "update_gflop": flop / 1e9,
+        "update_gflop_per_s": gflops,
+        "matmul_gflop_per_s": {name: r / 1e9 for name, r in rate.items()},
+        "update_share_of_matmul_rate": {name: gflops[name] * 1e9 / rate[name] for name in rate},
+        "update_floor_s": {name: flop / r for name, r in rate.items()},
         "losses": {"rsl_rl": rsl_losses, "forceloco_fp32": fp32_losses, "forceloco_bf16": bf16_losses},
         "peak_rss_mib": peak_rss_mib(),
     }
@@ -150,6 +192,15 @@ def run(num_envs: int = 4096, steps: int = 24, json_path: Path | None = None) ->
         (f"rsl-rl-lib {RSL_RL_VERSION} PPO.update (fp32)", f"{rsl:.2f} s"),
         ("forceloco PPO.update fp32 (+ L_adapt)", f"{fp32:.2f} s  ({rsl / fp32:.2f}× rsl-rl-lib)"),
         ("forceloco PPO.update bf16 (+ L_adapt)", f"{bf16:.2f} s  ({rsl / bf16:.2f}× rsl-rl-lib)"),
+        ("forceloco update arithmetic", f"{flop / 1e9:,.0f} GFLOP (FlopCounterMode)"),
+        *(
+            (
+                f"  {name}: update / one {shape[0]}×{shape[1]} @ {shape[1]}×{shape[2]} matmul",
+                f"{gflops[name]:.0f} / {rate[name] / 1e9:.0f} GFLOP/s = "
+                f"{result['update_share_of_matmul_rate'][name]:.0%}; floor {flop / rate[name]:.2f} s",
+            )
+            for name in ("fp32", "bf16")
+        ),
         ("peak RSS", f"{result['peak_rss_mib']:.0f} MiB"),
     ]
     report("PPO update benchmark", rows, result, json_path)
