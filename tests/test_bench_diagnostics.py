@@ -14,6 +14,7 @@ from forceloco.bench import kl, learn, time_to_walk
 from forceloco.errors import UsageError
 from forceloco.nets.actor_critic import ActorCritic
 from forceloco.train import checkpoint
+from forceloco.train.config import preset_config
 
 CHECKPOINT = Path(__file__).resolve().parents[1] / "checkpoints" / "ours"
 
@@ -97,4 +98,15 @@ def test_update_flop_counts_every_matrix_product_of_the_update():
     data_fed = macs([linears(policy.context.estimator)[0], linears(policy.critic)[0]])
     per_sample = forward + forward + (forward - data_fed)
     expected = 2 * cfg.epochs * num_envs * steps * per_sample
-    assert learn.update_flop(policy, learn.random_rollout(num_envs, steps)) == expected
+    rollout = learn.random_rollout(num_envs, steps)
+    assert learn.update_flop(policy, rollout) == expected
+    # the cpu preset schedules on the actor's KL: the rollout's context once (one estimator
+    # forward per sample) and the actor's mean on it in every minibatch (one actor forward)
+    recipe = preset_config("cpu").ppo
+    assert recipe.schedule_kl == "actor"
+    extra = (
+        num_envs
+        * steps
+        * (macs(linears(policy.context.estimator)) + cfg.epochs * macs(linears(policy.actor)))
+    )
+    assert learn.update_flop(policy, rollout, recipe) == expected + 2 * extra

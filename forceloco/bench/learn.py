@@ -16,6 +16,7 @@ PPO settings can take here.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import os
 import time
 from pathlib import Path
@@ -29,6 +30,7 @@ from forceloco.algo.storage import RolloutStorage
 from forceloco.bench.common import peak_rss_mib, report
 from forceloco.env import layout
 from forceloco.nets.actor_critic import ActorCritic
+from forceloco.train.config import preset_config
 
 RSL_RL_VERSION = "5.5.1"
 
@@ -73,29 +75,36 @@ def time_ours(policy: ActorCritic, rollout, bf16: bool) -> tuple[float, dict]:
     return time.perf_counter() - start, losses
 
 
-def update_flop(policy: ActorCritic, rollout) -> int:
-    """Floating-point operations of one forceloco update on `rollout` (matrix products of the
-    forwards and backwards, 2·m·n·k each; untimed, on a copy)."""
+def update_flop(policy: ActorCritic, rollout, cfg: PPOConfig | None = None) -> int:
+    """Floating-point operations of one forceloco update on `rollout` with `cfg` (default
+    PPOConfig()): the matrix products of the forwards and backwards, 2·m·n·k each; untimed,
+    on a copy."""
     policy = copy.deepcopy(policy)
     storage = fill_ours(policy, rollout, bf16=False)
-    algo = PPO(policy, PPOConfig(bf16=False))
+    algo = PPO(policy, dataclasses.replace(cfg or PPOConfig(), bf16=False))
     with FlopCounterMode(display=False) as counter:
         algo.update(storage)
     return counter.get_total_flops()
 
 
-def matmul_rate(rows: int, inner: int, outer: int, bf16: bool, seconds: float = 0.5) -> float:
+def matmul_rate(
+    rows: int, inner: int, outer: int, bf16: bool, windows: int = 5, seconds: float = 0.2
+) -> float:
     """FLOP/s of (rows × inner) @ (inner × outer) on this machine, fp32 or under the update's
-    bf16 autocast, over at least `seconds` after a warm-up."""
+    bf16 autocast: the best of `windows` timed windows of at least `seconds` each after a
+    warm-up (a shared box's neighbours only ever slow a window down)."""
     g = torch.Generator().manual_seed(0)
     a, b = torch.randn(rows, inner, generator=g), torch.randn(inner, outer, generator=g)
+    best = 0.0
     with precision(bf16):
         a @ b
-        reps, start = 0, time.perf_counter()
-        while (elapsed := time.perf_counter() - start) < seconds or reps < 3:
-            a @ b
-            reps += 1
-    return 2 * rows * inner * outer * reps / elapsed
+        for _ in range(windows):
+            reps, start = 0, time.perf_counter()
+            while (elapsed := time.perf_counter() - start) < seconds or reps < 3:
+                a @ b
+                reps += 1
+            best = max(best, 2 * rows * inner * outer * reps / elapsed)
+    return best
 
 
 class _ComposedActor(nn.Module):
@@ -162,6 +171,8 @@ def run(num_envs: int = 4096, steps: int = 24, json_path: Path | None = None) ->
     fp32, fp32_losses = time_ours(policy, rollout, bf16=False)
     bf16, bf16_losses = time_ours(policy, rollout, bf16=True)
     flop = update_flop(policy, rollout)
+    # the cpu recipe schedules on the actor's KL: one more actor forward per minibatch
+    recipe_flop = update_flop(policy, rollout, preset_config("cpu").ppo)
     widest = max((m for m in policy.modules() if isinstance(m, nn.Linear)), key=lambda m: m.weight.numel())
     shape = (num_envs * steps // PPOConfig().minibatches, widest.in_features, widest.out_features)
     rate = {name: matmul_rate(*shape, bf16=name == "bf16") for name in ("fp32", "bf16")}
@@ -177,6 +188,7 @@ def run(num_envs: int = 4096, steps: int = 24, json_path: Path | None = None) ->
         "speedup_fp32_vs_rsl_rl": rsl / fp32,
         "speedup_bf16_vs_rsl_rl": rsl / bf16,
         "update_gflop": flop / 1e9,
+        "update_gflop_cpu_preset": recipe_flop / 1e9,
         "update_gflop_per_s": gflops,
         "matmul_gflop_per_s": {name: r / 1e9 for name, r in rate.items()},
         "update_share_of_matmul_rate": {name: gflops[name] * 1e9 / rate[name] for name in rate},
@@ -192,7 +204,10 @@ def run(num_envs: int = 4096, steps: int = 24, json_path: Path | None = None) ->
         (f"rsl-rl-lib {RSL_RL_VERSION} PPO.update (fp32)", f"{rsl:.2f} s"),
         ("forceloco PPO.update fp32 (+ L_adapt)", f"{fp32:.2f} s  ({rsl / fp32:.2f}× rsl-rl-lib)"),
         ("forceloco PPO.update bf16 (+ L_adapt)", f"{bf16:.2f} s  ({rsl / bf16:.2f}× rsl-rl-lib)"),
-        ("forceloco update arithmetic", f"{flop / 1e9:,.0f} GFLOP (FlopCounterMode)"),
+        (
+            "forceloco update arithmetic",
+            f"{flop / 1e9:,.0f} GFLOP (FlopCounterMode); with the cpu preset's PPO {recipe_flop / 1e9:,.0f}",
+        ),
         *(
             (
                 f"  {name}: update / one {shape[0]}×{shape[1]} @ {shape[1]}×{shape[2]} matmul",
