@@ -33,10 +33,12 @@ def test_time_to_walk_trains_for_its_minutes_and_checks_each_saved_checkpoint(tm
         marks = [0.05 * k for k in range(1, round(minutes / 0.05) + 1)]
         return list(dict.fromkeys(next(i for i, w in walls if w >= m - 1e-9) for m in marks))
 
+    # the rows follow the log, however long an iteration took: on a loaded box one smoke
+    # iteration can pass several marks (then one row stands for them), idle it takes ≈ 1 s
     result = measure(0.15)
     rows = json.loads(out.read_text())["rows"]
-    assert rows == result["rows"] and len(rows) >= 2
-    assert [r["iteration"] for r in rows] == expected(0.15)  # however long an iteration took
+    assert rows == result["rows"] and rows
+    assert [r["iteration"] for r in rows] == expected(0.15)
     assert rows[-1]["minutes"] >= 0.15 - 0.005  # training time, env construction excluded
     assert set(rows[0]) == {"minutes", "iteration", "samples", "E_vel", "falls", "force_rmse_worst"}
     assert out.with_suffix(".png").stat().st_size > 5_000
@@ -48,7 +50,7 @@ def test_time_to_walk_trains_for_its_minutes_and_checks_each_saved_checkpoint(tm
         time_to_walk.from_run(tmp_path / "run", minutes=2.0, every=1.0)
     # a second call continues the same run (bit for bit) and keeps the rows already checked
     longer = measure(0.25)
-    assert longer["rows"][: len(rows)] == rows and len(longer["rows"]) > len(rows)
+    assert longer["rows"][: len(rows)] == rows
     assert [r["iteration"] for r in longer["rows"]] == expected(0.25)
 
 
