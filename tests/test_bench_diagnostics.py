@@ -50,7 +50,7 @@ def test_time_to_walk_trains_for_its_minutes_and_checks_each_saved_checkpoint(tm
         time_to_walk.from_run(tmp_path / "run", minutes=2.0, every=1.0)
     # a second call continues the same run (bit for bit) and keeps the rows already checked
     longer = measure(0.25)
-    assert longer["rows"][: len(rows)] == rows
+    assert longer["rows"][: len(rows)] == rows and longer["rows"][-1]["minutes"] >= 0.25 - 0.005
     assert [r["iteration"] for r in longer["rows"]] == expected(0.25)
 
 

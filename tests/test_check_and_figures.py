@@ -457,7 +457,7 @@ def test_acceptance_table_marks_each_target_met_or_missed(tmp_path, monkeypatch)
         )
         if spread:
             (acceptance / "spread").mkdir()
-            ranges = {"survival_mean": {"min": 0.9, "max": 0.92}, "E_vel": {"min": 0.0501, "max": 0.0498}}
+            ranges = {"survival_mean": {"min": 0.9, "max": 0.92}, "E_vel": {"min": 0.0498, "max": 0.0501}}
             (acceptance / "spread" / "spread.json").write_text(json.dumps({"spread": ranges}))
         return tmp_path / name
 

@@ -66,10 +66,15 @@ def fill_ours(policy: ActorCritic, rollout, bf16: bool) -> RolloutStorage:
     return storage
 
 
-def time_ours(policy: ActorCritic, rollout, bf16: bool) -> tuple[float, dict]:
+def prepared_update(policy: ActorCritic, rollout, cfg: PPOConfig) -> tuple[PPO, RolloutStorage]:
+    """A copy of `policy` with its PPO (`cfg`) and the storage filled from `rollout`, ready
+    for one update."""
     policy = copy.deepcopy(policy)
-    storage = fill_ours(policy, rollout, bf16)
-    algo = PPO(policy, PPOConfig(bf16=bf16))
+    return PPO(policy, cfg), fill_ours(policy, rollout, cfg.bf16)
+
+
+def time_ours(policy: ActorCritic, rollout, bf16: bool) -> tuple[float, dict]:
+    algo, storage = prepared_update(policy, rollout, PPOConfig(bf16=bf16))
     start = time.perf_counter()
     losses = algo.update(storage)
     return time.perf_counter() - start, losses
@@ -79,9 +84,7 @@ def update_flop(policy: ActorCritic, rollout, cfg: PPOConfig | None = None) -> i
     """Floating-point operations of one forceloco update on `rollout` with `cfg` (default
     PPOConfig()): the matrix products of the forwards and backwards, 2·m·n·k each; untimed,
     on a copy."""
-    policy = copy.deepcopy(policy)
-    storage = fill_ours(policy, rollout, bf16=False)
-    algo = PPO(policy, dataclasses.replace(cfg or PPOConfig(), bf16=False))
+    algo, storage = prepared_update(policy, rollout, dataclasses.replace(cfg or PPOConfig(), bf16=False))
     with FlopCounterMode(display=False) as counter:
         algo.update(storage)
     return counter.get_total_flops()
@@ -171,7 +174,8 @@ def run(num_envs: int = 4096, steps: int = 24, json_path: Path | None = None) ->
     fp32, fp32_losses = time_ours(policy, rollout, bf16=False)
     bf16, bf16_losses = time_ours(policy, rollout, bf16=True)
     flop = update_flop(policy, rollout)
-    # the cpu recipe schedules on the actor's KL: one more actor forward per minibatch
+    # the cpu recipe schedules on the actor's KL: one estimator pass over the rollout and one
+    # more actor forward per minibatch
     recipe_flop = update_flop(policy, rollout, preset_config("cpu").ppo)
     widest = max((m for m in policy.modules() if isinstance(m, nn.Linear)), key=lambda m: m.weight.numel())
     shape = (num_envs * steps // PPOConfig().minibatches, widest.in_features, widest.out_features)
