@@ -30,7 +30,7 @@ def check(
 
     Args:
         json: also write the figures here.
-        progress: show progress bars.
+        progress: show progress bars (on a terminal only).
     """
     from forceloco.eval.check import check as run
 

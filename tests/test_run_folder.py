@@ -15,6 +15,7 @@ from forceloco.train.config import preset_config
 from forceloco.train.logger import csv_up_to, read_csv, time_spent
 from forceloco.train.run_folder import RunFolderError, RunLock, numerics, read_sessions, run_folder
 from forceloco.train.runner import resume, saved_line, train
+from tests.test_progress import Terminal
 
 
 @pytest.fixture
@@ -30,6 +31,20 @@ def test_without_a_progress_bar_each_checkpoint_prints_its_line(tmp_path, capsys
     lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("iteration ")]
     assert [line.split(":")[0] for line in lines] == ["iteration 2/4", "iteration 4/4"]
     assert lines[-1].endswith(f"saved {run / 'model_4.pt'}") and " s/it, 0 h 00 min left" in lines[-1]
+
+
+@pytest.mark.parametrize("terminal", [False, True])
+def test_a_progress_bar_is_drawn_on_a_terminal_and_a_log_gets_the_checkpoint_lines(
+    tmp_path, capsys, monkeypatch, terminal
+):
+    screen = Terminal()
+    if terminal:
+        monkeypatch.setattr(sys, "stderr", screen)
+    train(preset_config("smoke", iterations=4, save_interval=2), tmp_path / "r", progress=True)
+    lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("iteration ")]
+    drawn = screen.getvalue() + capsys.readouterr().err
+    assert ("4/4" in drawn and "\r" in drawn) == terminal  # tqdm's bar, redrawn in place
+    assert len(lines) == (0 if terminal else 2)
 
 
 def test_the_checkpoint_line_paces_the_time_left_on_this_restart():

@@ -10,6 +10,7 @@ from tqdm import tqdm
 
 from forceloco.deploy.runtime import Runtime
 from forceloco.deploy.sim_to_sim import PHYSICS, sim_to_sim
+from forceloco.progress import bars
 
 MAGNITUDES = (10.0, 30.0, 50.0)  # N
 MOTIONS = {"standing": (0.0, 0.0, 0.0), "walking": (1.0, 0.0, 0.0)}  # command v_x, v_y, ω_z
@@ -35,7 +36,7 @@ def sweep(runtime: Runtime, seconds: float = 10.0, progress: bool = True) -> dic
     """Every case in both physics: per-case summaries, and per physics the worst force RMSE,
     the no-load walking bias per axis, the falls, and whether Menagerie meets the bars."""
     rows = []
-    for motion, label, force in tqdm(cases(), disable=not progress, unit="case", leave=False):
+    for motion, label, force in tqdm(cases(), disable=not bars(progress), unit="case", leave=False):
         figures = sim_to_sim(runtime, seconds, np.asarray(MOTIONS[motion]), force_base=force)
         rows.append({"motion": motion, "case": label, "force_n": force.tolist(), **figures})
     summary = {}

@@ -19,6 +19,7 @@ from forceloco.eval.controller import Controller
 from forceloco.eval.settings import friction_cone
 from forceloco.hardware import machine as this_machine
 from forceloco.nets.context import VARIANTS
+from forceloco.progress import bars
 from forceloco.train import checkpoint
 from forceloco.train.run_folder import numerics, read_sessions
 
@@ -118,7 +119,7 @@ def evaluate(
     jobs = [(name, method) for name in names for method in controllers]
     parts: dict[str, list[dict]] = {name: [] for name in names}
     records: dict[str, list[dict]] = {method: [] for method in controllers}  # each method's parts
-    for name, method in tqdm(jobs, desc="protocols × methods", disable=not settings.progress):
+    for name, method in tqdm(jobs, desc="protocols × methods", disable=not bars(settings.progress)):
         protocol = protocols.PROTOCOLS[name]
         path = out / name.replace("-", "_") / f"{method}.json"
         used = protocol.settings(settings)

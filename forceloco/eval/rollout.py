@@ -18,6 +18,7 @@ from forceloco.env.spatial import quat_to_rotmat, to_base
 from forceloco.errors import UsageError
 from forceloco.eval import metrics
 from forceloco.eval.controller import Controller
+from forceloco.progress import bars
 from forceloco.robot import go1
 
 GRAVITY = np.array([0.0, 0.0, -go1.GRAVITY])
@@ -117,7 +118,7 @@ def run(
         # the §IV-C metrics reduce over axis 1: (C, R, ·) gives one value per condition
         return x.reshape(conditions, robots, *x.shape[1:])
 
-    for t in tqdm(range(steps), disable=not progress, unit="step", leave=False):
+    for t in tqdm(range(steps), disable=not bars(progress), unit="step", leave=False):
         if schedule is not None:
             schedule(t, env)
             obs = env.observation

@@ -83,7 +83,7 @@ class Settings:
     survival_robots: int = 32  # robots per survival case (paper: 1024)
     seconds: float = 30.0  # rollout length of the sweeps and the survival test, s
     seed: int = 0  # evaluation seed
-    progress: bool = True  # show progress bars
+    progress: bool = True  # show progress bars (on a terminal only: forceloco.progress)
     #: physics of the evaluation envs (warp: MuJoCo Warp on `device`; the 8.5 kg payload
     #: trial always runs on the CPU batch backend)
     backend: Backend = "mujoco"

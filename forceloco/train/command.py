@@ -75,7 +75,7 @@ def command(argv: Sequence[str]) -> Callable[..., None]:
                 newest readable checkpoint, with its saved config as the defaults; only
                 --iterations (the new total) and the --env.* flags may change it.
             log_root: where run folders live.
-            progress: show a progress bar.
+            progress: show a progress bar (on a terminal; otherwise a line per checkpoint).
         """
         del resume  # read from the command line above, before the parser was built
         last = start(base, config, run_dir, log_root, run_name, progress)

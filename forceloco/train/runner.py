@@ -18,6 +18,7 @@ from forceloco.env import Go1Env, layout
 from forceloco.errors import UsageError
 from forceloco.hardware import machine
 from forceloco.nets.actor_critic import ActorCritic
+from forceloco.progress import bars
 from forceloco.results import write_json
 from forceloco.train import checkpoint
 from forceloco.train.average import WeightAverage
@@ -254,7 +255,7 @@ class Runner:
             bar = tqdm(
                 total=cfg.iterations,
                 initial=self.iteration,
-                disable=not progress,
+                disable=not bars(progress),
                 unit="it",
                 dynamic_ncols=True,
             )
@@ -274,7 +275,7 @@ class Runner:
                         if cfg.average_from and self.iteration >= cfg.average_from:
                             self.average.update(self.policy.state_dict(), self.iteration)
                         last = self.save()
-                        if not progress:  # nohup logs get a line per checkpoint instead of a bar
+                        if not bars(progress):  # logs get a line per checkpoint instead of a bar
                             print(saved_line(self.iteration, cfg.iterations, start, stats, last), flush=True)
                     if stop.signum is not None:  # SIGINT/SIGTERM: checkpoint here and stop
                         raise TrainingStopped(stop.signum, last if saved_now else self.save())
