@@ -215,14 +215,18 @@ def test_an_exception_still_sends_the_damping_stop(monkeypatch):
 def test_sigint_and_sigterm_send_the_damping_stop(monkeypatch, signum):
     import os
     import signal
-    import threading
 
     adapter, log = _scripted_adapter(monkeypatch)
-    timer = threading.Timer(0.15, os.kill, (os.getpid(), getattr(signal, signum)))
-    timer.start()
+    record = adapter.on_command
+
+    def signalled_mid_run(tick, phase, targets):  # the signal arrives at the 50th tick, however
+        record(tick, phase, targets)  # slow the box (a timer thread could fire after the run)
+        if tick == 50:
+            os.kill(os.getpid(), getattr(signal, signum))
+
+    adapter.on_command = signalled_mid_run
     with pytest.raises(KeyboardInterrupt):
         adapter.run(5.0)
-    timer.join()
     _ends_with_damping(log)
     assert len(log) < 5.0 / 0.002  # it stopped early
 
