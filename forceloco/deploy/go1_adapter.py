@@ -269,7 +269,7 @@ class Go1Adapter:
         """Tick at 500 Hz for `seconds`, then send `stop_s` of damping; the damping stop is
         sent whatever ends the run (SIGINT and SIGTERM raise KeyboardInterrupt once it is
         sent). Returns the trip reason, if any."""
-        with _interrupt_on_sigterm():
+        with _interrupt_on_signals():
             try:
                 self._loop(round(seconds / LOW_DT))
             finally:
@@ -309,16 +309,19 @@ def _raise_interrupt(signum: int, frame: Any) -> None:
 
 
 @contextmanager
-def _interrupt_on_sigterm() -> Iterator[None]:
-    """SIGTERM raises KeyboardInterrupt like SIGINT, so both reach the damping stop."""
+def _interrupt_on_signals() -> Iterator[None]:
+    """SIGINT and SIGTERM raise KeyboardInterrupt, so both reach the damping stop. SIGINT's
+    handler is set here too, not assumed: in a full test run the one the process had let a
+    SIGINT pass without raising (cause not found), which on a robot would skip the stop."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    previous = {s: signal.signal(s, _raise_interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 @contextmanager
