@@ -219,8 +219,8 @@ def test_sigint_and_sigterm_send_the_damping_stop(monkeypatch, signum):
     adapter, log = _scripted_adapter(monkeypatch)
     record = adapter.on_command
 
-    def signalled_mid_run(tick, phase, targets):  # the signal arrives at the 50th tick, however
-        record(tick, phase, targets)  # slow the box (a timer thread could fire after the run)
+    def signalled_mid_run(tick, phase, targets):  # the signal arrives mid-run at the 50th tick,
+        record(tick, phase, targets)  # on a slow box as on a fast one
         if tick == 50:
             os.kill(os.getpid(), getattr(signal, signum))
 

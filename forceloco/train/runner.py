@@ -252,10 +252,11 @@ class Runner:
                 },
             )
             logger = self.open_logger()
+            drawn = bars(progress)  # else a log: a line per checkpoint instead of a bar
             bar = tqdm(
                 total=cfg.iterations,
                 initial=self.iteration,
-                disable=not bars(progress),
+                disable=not drawn,
                 unit="it",
                 dynamic_ncols=True,
             )
@@ -275,7 +276,7 @@ class Runner:
                         if cfg.average_from and self.iteration >= cfg.average_from:
                             self.average.update(self.policy.state_dict(), self.iteration)
                         last = self.save()
-                        if not bars(progress):  # logs get a line per checkpoint instead of a bar
+                        if not drawn:
                             print(saved_line(self.iteration, cfg.iterations, start, stats, last), flush=True)
                     if stop.signum is not None:  # SIGINT/SIGTERM: checkpoint here and stop
                         raise TrainingStopped(stop.signum, last if saved_now else self.save())
