@@ -16,10 +16,8 @@ from __future__ import annotations
 
 import csv
 import signal
-import threading
 import time
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -29,6 +27,7 @@ import numpy as np
 from forceloco.deploy.runtime import InputError, Reading, Runtime, reading_gravity
 from forceloco.errors import ForcelocoError
 from forceloco.robot import go1
+from forceloco.signals import stop_signals_handled
 
 LOWLEVEL = 0xFF
 ROBOT_IP = "192.168.123.10"
@@ -269,11 +268,14 @@ class Go1Adapter:
         """Tick at 500 Hz for `seconds`, then send `stop_s` of damping; the damping stop is
         sent whatever ends the run (SIGINT and SIGTERM raise KeyboardInterrupt once it is
         sent). Returns the trip reason, if any."""
-        with _interrupt_on_signals():
+        # SIGINT's handler is set too, not assumed: in a full test run the one the process had
+        # let a SIGINT pass without raising (cause not found), which on a robot skips the stop
+        with stop_signals_handled(_raise_interrupt):
             try:
                 self._loop(round(seconds / LOW_DT))
             finally:
-                with _signals_ignored():  # a second Ctrl-C must not cut the damping stop short
+                # a second Ctrl-C must not cut the damping stop short
+                with stop_signals_handled(signal.SIG_IGN):
                     self.controller.finish()
                     self._loop(round(self.cfg.stop_s / LOW_DT))
         return self.controller.trip_reason
@@ -306,32 +308,3 @@ def drive(
 
 def _raise_interrupt(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt(signal.Signals(signum).name)
-
-
-@contextmanager
-def _interrupt_on_signals() -> Iterator[None]:
-    """SIGINT and SIGTERM raise KeyboardInterrupt, so both reach the damping stop. SIGINT's
-    handler is set here too, not assumed: in a full test run the one the process had let a
-    SIGINT pass without raising (cause not found), which on a robot would skip the stop."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = {s: signal.signal(s, _raise_interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
-
-
-@contextmanager
-def _signals_ignored() -> Iterator[None]:
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)

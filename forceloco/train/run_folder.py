@@ -8,12 +8,12 @@ import csv
 import fcntl
 import os
 import signal
-import threading
 import time
 from pathlib import Path
 from types import FrameType
 
 from forceloco.errors import MissingFileError, UsageError
+from forceloco.signals import stop_signals_handled
 
 LOCK_FILE = ".lock"
 SESSIONS_FILE = "sessions.csv"
@@ -92,11 +92,9 @@ class StopRequest:
     """While active, SIGINT and SIGTERM only set `signum`; the training loop checks it after
     each iteration, writes a checkpoint and stops. A second signal stops at once."""
 
-    SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
     def __init__(self) -> None:
         self.signum: int | None = None
-        self._previous: dict[int, object] = {}
+        self._handled = stop_signals_handled(self._handle)
 
     def _handle(self, signum: int, frame: FrameType | None) -> None:
         if self.signum is not None:  # asked twice: stop now
@@ -104,15 +102,11 @@ class StopRequest:
         self.signum = signum
 
     def __enter__(self) -> StopRequest:
-        if threading.current_thread() is not threading.main_thread():
-            return self  # signal handlers can only be set from the main thread
-        for sig in self.SIGNALS:
-            self._previous[sig] = signal.signal(sig, self._handle)
+        self._handled.__enter__()
         return self
 
     def __exit__(self, *exc) -> None:
-        for sig, handler in self._previous.items():
-            signal.signal(sig, handler)  # type: ignore[arg-type]
+        self._handled.__exit__(*exc)
 
 
 def record_session(run_dir: Path, row: dict[str, object]) -> None:
