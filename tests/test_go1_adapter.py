@@ -211,22 +211,32 @@ def test_an_exception_still_sends_the_damping_stop(monkeypatch):
     _ends_with_damping(log)
 
 
+@pytest.mark.parametrize("inherited", [None, "SIG_IGN"])
 @pytest.mark.parametrize("signum", ["SIGINT", "SIGTERM"])
-def test_sigint_and_sigterm_send_the_damping_stop(monkeypatch, signum):
+def test_sigint_and_sigterm_send_the_damping_stop(monkeypatch, signum, inherited):
+    """Also when the process started with the signal ignored (`inherited` SIG_IGN), as a
+    background job of a shell without job control (`nohup cmd &`, scripts) starts: Python then
+    leaves SIGINT ignored."""
     import os
     import signal
 
+    sig = getattr(signal, signum)
+    before = signal.signal(sig, signal.SIG_IGN) if inherited else signal.getsignal(sig)
     adapter, log = _scripted_adapter(monkeypatch)
     record = adapter.on_command
 
     def signalled_mid_run(tick, phase, targets):  # the signal arrives mid-run at the 50th tick,
         record(tick, phase, targets)  # on a slow box as on a fast one
         if tick == 50:
-            os.kill(os.getpid(), getattr(signal, signum))
+            os.kill(os.getpid(), sig)
 
     adapter.on_command = signalled_mid_run
-    with pytest.raises(KeyboardInterrupt):
-        adapter.run(5.0)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            adapter.run(5.0)
+        assert signal.getsignal(sig) == (signal.SIG_IGN if inherited else before)  # restored
+    finally:
+        signal.signal(sig, before)
     _ends_with_damping(log)
     assert len(log) < 5.0 / 0.002  # it stopped early
 

@@ -268,8 +268,8 @@ class Go1Adapter:
         """Tick at 500 Hz for `seconds`, then send `stop_s` of damping; the damping stop is
         sent whatever ends the run (SIGINT and SIGTERM raise KeyboardInterrupt once it is
         sent). Returns the trip reason, if any."""
-        # SIGINT's handler is set too, not assumed: in a full test run the one the process had
-        # let a SIGINT pass without raising (cause not found), which on a robot skips the stop
+        # SIGINT's handler is set here, not assumed: a process started as a background job
+        # (`nohup forceloco deploy … &`) inherits SIGINT ignored, and Python keeps it so
         with stop_signals_handled(_raise_interrupt):
             try:
                 self._loop(round(seconds / LOW_DT))
