@@ -27,6 +27,7 @@ def test_check_reports_walking_and_force_figures(smoke_run, tmp_path, capsys):
     result = check.check(smoke_run, quick, json_path=out)
     written = json.loads(out.read_text())
     assert written["variant"] == "ours"
+    assert written["settings"]["robots"] == 4 and written["settings"]["force_seconds"] == 2.5
     latest = checkpoint.latest(smoke_run)  # the file it measured, for tests/test_provenance.py
     assert written["source"] == {
         "checkpoint": str(latest),
@@ -36,6 +37,48 @@ def test_check_reports_walking_and_force_figures(smoke_run, tmp_path, capsys):
     # the standing-still reference under full-range commands is ≈ 0.69 (sqrt(1.417/3))
     assert 0.3 < result["walking"]["e_vel_standing_still"] < 1.0
     assert "E_vel" in capsys.readouterr().out
+
+
+def test_check_table_reads_every_figure_from_the_check_and_survival_files(tmp_path):
+    """scripts/check_table.py on hand-written files: one column per iteration in order, the
+    worst of the six RMSEs, survival only where a summary sits beside the check."""
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).parents[1] / "scripts" / "check_table.py"
+    spec = importlib.util.spec_from_file_location("check_table", script)
+    check_table = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(check_table)
+
+    def written(e_vel, falls, worst, robots=4):
+        rmse = dict.fromkeys(["+x", "-x", "+y", "-y", "+z"], 1.0) | {"-z": worst}
+        return {"settings": {"robots": robots}, "walking": {"e_vel": e_vel, "falls": falls},
+                "force": {"force_rmse_n": rmse}}  # fmt: skip
+
+    (tmp_path / "check_300.json").write_text(json.dumps(written(0.0586, 0, 2.154)))
+    (tmp_path / "check_50.json").write_text(json.dumps(written(0.2614, 7, 0.5)))
+    (tmp_path / "check_50.txt").write_text("the printed check, not read")
+    rates = {"x": 0.5, "y": 0.75, "z": 1.0, "mean": 0.75}
+    summary = {"robots": {"survival": 4}, "variants": {"ours": {"survival": rates}}}
+    (tmp_path / "survival_50.json").write_text(json.dumps(summary))
+    assert check_table.table(tmp_path).splitlines() == [
+        "| iteration | 50 | 300 |",
+        "|---|---|---|",
+        "| E_vel | 0.261 | 0.059 |",
+        "| falls in 4 | 7 | 0 |",
+        "| worst ±30 N RMSE | 1.00 N | 2.15 N |",
+        "| survival x / y / z (mean) | 50.0 / 75.0 / 100.0 % (75.0 %, 4 per case) |  |",
+    ]
+    assert check_table.table(tmp_path, first=100).splitlines()[:4] == [
+        "| iteration | 300 |",
+        "|---|---|",
+        "| E_vel | 0.059 |",
+        "| falls in 4 | 0 |",
+    ]
+    (tmp_path / "check_400.json").write_text(json.dumps(written(0.05, 1, 2.0, robots=64)))
+    assert "| falls | 7 | 0 | 1 |" in check_table.table(tmp_path)  # robot counts differ
+    with pytest.raises(SystemExit, match=r"no check_<iteration>\.json from iteration 500 on"):
+        check_table.table(tmp_path, first=500)
 
 
 def test_force_conditions_are_30n_along_each_axis():

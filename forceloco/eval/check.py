@@ -8,6 +8,7 @@ a sustained ±30 N force along each base axis; componentwise RMSE of the estimat
 
 from __future__ import annotations
 
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -122,6 +123,7 @@ def check(
         "checkpoint": controller.source,
         "source": checkpoint.source(path),
         "variant": controller.variant,
+        "settings": asdict(s),  # robots, lengths and seed of both tests, as run
         "true_estimates": true_estimates,
         "walking_friction": friction,
         "friction_cone": cone,
