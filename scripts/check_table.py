@@ -29,7 +29,8 @@ def column(check: dict, survival: dict | None) -> dict[str, str]:
     """One iteration's cells: E_vel, falls, worst ±30 N force RMSE (N) and, if measured,
     survival per case and its mean (%) with the robots per case."""
     walking = check["walking"]
-    worst = max(check["force"]["force_rmse_n"].values()) if check.get("force") else None
+    rmse = check["force"]["force_rmse_n"]  # None for a variant without a force estimate (DR, IA)
+    worst = max(rmse.values()) if rmse else None
     cells = {
         "E_vel": f"{walking['e_vel']:.3f}",
         "falls": str(walking["falls"]),

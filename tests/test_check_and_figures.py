@@ -77,6 +77,9 @@ def test_check_table_reads_every_figure_from_the_check_and_survival_files(tmp_pa
     ]
     (tmp_path / "check_400.json").write_text(json.dumps(written(0.05, 1, 2.0, robots=64)))
     assert "| falls | 7 | 0 | 1 |" in check_table.table(tmp_path)  # robot counts differ
+    dr = dict(written(0.1, 2, 0.0), force={"force_rmse_n": None, "note": "no force estimate"})
+    (tmp_path / "check_450.json").write_text(json.dumps(dr))
+    assert "| worst ±30 N RMSE | 1.00 N | 2.15 N | 2.00 N | – |" in check_table.table(tmp_path)
     with pytest.raises(SystemExit, match=r"no check_<iteration>\.json from iteration 500 on"):
         check_table.table(tmp_path, first=500)
 
