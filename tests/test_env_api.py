@@ -98,6 +98,33 @@ def test_seeded_runs_repeat():
     assert not np.array_equal(h1, h3)
 
 
+@pytest.mark.parametrize("old_format", [False, True])
+def test_a_loaded_state_continues_the_saved_env_bit_for_bit(old_format):
+    def make():
+        return forceloco.make_env(4, seed=5, mode="train", nthread=1)
+
+    rng = np.random.default_rng(2)
+    actions = rng.uniform(-1, 1, (12, 4, 12))
+    env = make()
+    env.reset()
+    for a in actions[:6]:
+        env.step(a)
+    state = env.state_dict()
+    assert "history" not in state["observation"]  # it is the history buffer, stored once
+    if old_format:  # states written before held an equal copy there
+        state["observation"]["history"] = state["history"].copy()
+    resumed = make()
+    obs = resumed.load_state_dict(state)
+    np.testing.assert_array_equal(obs["history"], env.history.buffer)
+    for a in actions[6:]:
+        want, reward, done, _ = env.step(a)
+        got, reward_got, done_got, _ = resumed.step(a)
+        for name in want:
+            np.testing.assert_array_equal(got[name], want[name], err_msg=name)
+        np.testing.assert_array_equal(reward_got, reward)
+        np.testing.assert_array_equal(done_got, done)
+
+
 @pytest.mark.parametrize(
     ("actions", "message"),
     [

@@ -162,7 +162,8 @@ class Go1Env:
 
     def state_dict(self) -> dict:
         """Everything the next step depends on: per-env arrays, schedules, history, last
-        observation, curriculum, random streams and the physics state (copies)."""
+        observation, curriculum, random streams and the physics state (copies). The last
+        observation's ``history`` is the history buffer itself, so it is stored once."""
         if self._obs is None:
             raise RuntimeError("call reset() before state_dict()")
         return {
@@ -170,7 +171,7 @@ class Go1Env:
             **self.state.state_dict(),
             "timers": {name: t.state_dict() for name, t in self._timers().items()},
             "history": self.history.buffer.copy(),
-            "observation": {name: v.copy() for name, v in self._obs.items()},
+            "observation": {name: v.copy() for name, v in self._obs.items() if name != "history"},
             "curriculum": self.curriculum.state_dict(),
             "random": self.random.state(),
             "backend": self.backend.state_dict(),
@@ -185,7 +186,9 @@ class Go1Env:
         for name, timer in self._timers().items():
             timer.load_state_dict(state["timers"][name])
         self.history.buffer = state["history"].copy()
-        self._obs = {name: v.copy() for name, v in state["observation"].items()}
+        # states written before the history was stored once also hold an equal copy under "observation"
+        self._obs = {name: v.copy() for name, v in state["observation"].items() if name != "history"}
+        self._obs["history"] = self.history.buffer
         self.curriculum.load_state_dict(state["curriculum"])
         self.random.set_state(state["random"])
         self.backend.load_state_dict(state["backend"])
