@@ -3,10 +3,13 @@
 Robots on the evaluation env (friction 0.7, standing command) meet one constant base-frame
 force; their falls are binned by the initial yaw off the nearest world axis, because MuJoCo's
 pyramidal friction cone holds μN along the world axes but μN/√2 at 45° to them
-(docs/physics.md#friction-cone). Prints a table and writes JSON.
+(docs/physics.md#friction-cone). Every 0.5 s it also records the robots still up: their share,
+their mean estimate (v m/s, ξ N, base frame) and their true v, which shows a slow drift before
+late falls. Prints a table (and with --timeline that record) and writes JSON.
 
 python scripts/push_by_yaw.py checkpoints/ours --force 80 0 0 [--friction-cone pyramidal] \
-    [--onset-s 1] [--friction 0.85] [--true-estimates] [--robots 512] [--seconds 15] [--json out.json]
+    [--onset-s 1] [--friction 0.85] [--true-estimates] [--robots 512] [--seconds 15] [--timeline] \
+    [--json out.json]
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from typing import get_args
 import numpy as np
 
 import forceloco
+from forceloco.env import layout
 from forceloco.env.spatial import quat_to_rotmat, yaw
 from forceloco.eval import rollout
 from forceloco.eval.controller import Controller
@@ -27,19 +31,39 @@ from forceloco.train import checkpoint
 
 BIN_DEG = 9.0  # five bins from 0° (along a world axis) to 45° (diagonal)
 SETTLED_S = 1.0  # the estimate is averaged from this long after the onset
+TIMELINE_S = 0.5  # spacing of the timeline's rows
 
 
 class Recording:
-    """A controller that keeps each step's force estimate (N, 3), base frame, N."""
+    """A controller that keeps each step's estimate (N, 6: v m/s, ξ N) and the true base
+    velocity it is read from (N, 3, m/s), base frame."""
 
     def __init__(self, controller: Controller) -> None:
-        self.controller, self.estimates = controller, []
+        self.controller, self.estimates, self.velocities = controller, [], []
 
     def __call__(self, obs):
         actions, estimates = self.controller(obs)
         if estimates is not None:
-            self.estimates.append(estimates[:, 3:].astype(float))
+            self.estimates.append(estimates.astype(float))
+        self.velocities.append(obs["critic"][:, layout.CRITIC.slice("lin_vel")].astype(float))
         return actions, estimates
+
+
+def timeline(recording: Recording, fall_step: np.ndarray, every: int) -> list[dict]:
+    """Every `every` steps: the share of robots not yet fallen, their mean true v and (where the
+    controller estimates) their mean estimated v and ξ, base frame."""
+    rows = []
+    for t in range(0, len(recording.velocities), every):
+        up = (fall_step < 0) | (fall_step > t)
+        row = {"t_s": t * go1.CONTROL_DT, "up": float(up.mean()), "velocity_mps": None}
+        row |= {"estimated_velocity_mps": None, "estimated_force_n": None}
+        if up.any():
+            row["velocity_mps"] = recording.velocities[t][up].mean(axis=0).tolist()
+            if recording.estimates:
+                row["estimated_velocity_mps"] = recording.estimates[t][up, :3].mean(axis=0).tolist()
+                row["estimated_force_n"] = recording.estimates[t][up, 3:].mean(axis=0).tolist()
+        rows.append(row)
+    return rows
 
 
 def quartiles(values: np.ndarray) -> list[float] | None:
@@ -105,7 +129,7 @@ def push_by_yaw(
     settled = onset + round(SETTLED_S / go1.CONTROL_DT)
     estimate = None  # the survivors' mean estimate once settled: what the actor believes
     if recording.estimates and (~fell).any() and settled < len(recording.estimates):
-        estimate = np.stack(recording.estimates)[settled:, ~fell].mean(axis=(0, 1)).tolist()
+        estimate = np.stack(recording.estimates)[settled:, ~fell, 3:].mean(axis=(0, 1)).tolist()
     after_onset = (step[fell] - onset) * go1.CONTROL_DT
     bins = []
     for low in np.arange(0.0, 45.0, BIN_DEG):
@@ -128,7 +152,19 @@ def push_by_yaw(
         "survivors_estimate_n": estimate,
         "fall_after_onset_s": quartiles(after_onset),
         "by_off_axis_yaw": bins,
+        "timeline": timeline(recording, step, round(TIMELINE_S / go1.CONTROL_DT)),
     }
+
+
+def print_timeline(rows: list[dict]) -> None:
+    """The timeline as a Markdown table: x components of v (true, estimated) and ξ̂."""
+    print("| t (s) | up | v_x (m/s) | estimated v_x (m/s) | estimated ξ_x (N) |")
+    print("|---|---|---|---|---|")
+    for r in rows:
+        cells = [r["velocity_mps"], r["estimated_velocity_mps"], r["estimated_force_n"]]
+        shown = ["–" if c is None else f"{c[0]:.2f}" for c in cells[:2]]
+        shown.append("–" if cells[2] is None else f"{cells[2][0]:.1f}")
+        print(f"| {r['t_s']:.1f} | {100 * r['up']:.0f} % | " + " | ".join(shown) + " |")
 
 
 def main() -> None:
@@ -137,6 +173,7 @@ def main() -> None:
         "--onset-s", type=float, default=0.0, help="force on from this time, s (0: from the drop)"
     )
     parser.add_argument("--friction", type=float, default=None, help="instead of the evaluation's 0.7")
+    parser.add_argument("--timeline", action="store_true", help="print the robots still up every 0.5 s")
     a = parser.parse_args()
     result = push_by_yaw(
         a.checkpoint,
@@ -167,6 +204,8 @@ def main() -> None:
             "  falls after the onset, s (min, quartiles, max):",
             np.round(result["fall_after_onset_s"], 2).tolist(),
         )
+    if a.timeline:
+        print_timeline(result["timeline"])
     if a.json:
         a.json.parent.mkdir(parents=True, exist_ok=True)
         a.json.write_text(json.dumps(result, indent=1) + "\n")

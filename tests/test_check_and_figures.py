@@ -321,6 +321,7 @@ def test_push_by_yaw_bins_falls_by_heading_off_the_world_axes(smoke_run, tmp_pat
     from pathlib import Path
 
     from forceloco.env.spatial import yaw_quat
+    from forceloco.robot import go1
 
     script = Path(__file__).parents[1] / "scripts" / "push_by_yaw.py"
     spec = importlib.util.spec_from_file_location("push_by_yaw", script)
@@ -331,8 +332,18 @@ def test_push_by_yaw_bins_falls_by_heading_off_the_world_axes(smoke_run, tmp_pat
         module.off_axis_deg(yaw_quat(yaws)), [0.0, 30.0, 30.0, 10.0, 45.0, 0.0], atol=1e-9
     )
 
+    # the timeline averages the robots not yet fallen: robot 1 falls at step 1, robot 2 never
+    rec = module.Recording(controller=None)
+    rec.velocities = [np.array([[1.0, 0, 0], [3.0, 0, 0], [5.0, 0, 0]])] * 3
+    rec.estimates = [np.array([[0, 0, 0, 10.0, 0, 0], [0, 0, 0, 20.0, 0, 0], [0, 0, 0, 60.0, 0, 0]])] * 3
+    rows = module.timeline(rec, np.array([5, 1, -1]), every=2)
+    assert [r["t_s"] for r in rows] == pytest.approx([0.0, 2 * go1.CONTROL_DT])
+    assert [r["up"] for r in rows] == pytest.approx([1.0, 2 / 3])
+    assert [r["velocity_mps"][0] for r in rows] == pytest.approx([3.0, 3.0])
+    assert [r["estimated_force_n"][0] for r in rows] == pytest.approx([30.0, 35.0])
+
     out = tmp_path / "yaw.json"
-    args = [str(smoke_run), "--robots", "6", "--seconds", "0.4", "--onset-s", "0.2", "--json", str(out)]
+    args = [str(smoke_run), "--robots", "6", "--seconds", "0.6", "--onset-s", "0.2", "--json", str(out)]
     subprocess.run(
         [sys.executable, str(script), *args, "--friction-cone", "elliptic"], check=True, capture_output=True
     )
@@ -340,6 +351,8 @@ def test_push_by_yaw_bins_falls_by_heading_off_the_world_axes(smoke_run, tmp_pat
     assert data["friction_cone"] == "elliptic" and data["onset_s"] == 0.2
     assert [b["off_axis_deg"][0] for b in data["by_off_axis_yaw"]] == [0.0, 9.0, 18.0, 27.0, 36.0]
     assert sum(b["robots"] for b in data["by_off_axis_yaw"]) == 6
+    assert [r["t_s"] for r in data["timeline"]] == pytest.approx([0.0, 0.5])
+    assert all(len(r["velocity_mps"]) == 3 and len(r["estimated_force_n"]) == 3 for r in data["timeline"])
     assert data["source"] == checkpoint.source(smoke_run)  # the file measured, for tests/test_provenance.py
 
 
