@@ -1,5 +1,8 @@
 """How stable is a run's end? `forceloco check` and Table IV survival for the last K saved
 checkpoints of a run folder, written as JSON and a Markdown table beside the shipped one.
+Each checkpoint's row is written to OUT/rows/ as soon as it is measured and reused by a rerun
+with the same checkpoint file and settings, so an interrupted spread continues where it stopped
+(and rows can be measured one at a time while the run still trains: `--last 1`).
 
 python scripts/checkpoint_spread.py logs/ours_cpu_s1 checkpoints/ours/spread --last 5 \
     [--survival-robots 1024] [--friction-cone {pyramidal,elliptic}]  (default: the run's own cone)
@@ -9,6 +12,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
+from dataclasses import asdict
 from pathlib import Path
 from typing import get_args
 
@@ -43,23 +48,47 @@ def last_saved(run: Path, last: int) -> list[Path]:
     return [found[i] for i in schedule]
 
 
-def spread(paths: list[Path], survival: protocols.Settings, settings: CheckSettings) -> list[dict]:
-    """`check` (`settings`) and Table IV survival (`survival`) of each checkpoint in `paths`."""
+def measure(path: Path, survival: protocols.Settings, settings: CheckSettings) -> dict:
+    """`check` (`settings`) and Table IV survival (`survival`) of the checkpoint at `path`."""
+    figures = check(path, settings, progress=False)
+    controller = Controller.load(path)
+    rates = protocols.survival(controller.variant, controller, survival)["summary"][controller.variant]
+    rmse = figures["force"]["force_rmse_n"]
+    return {
+        "iteration": checkpoint.iteration_of(path),
+        "E_vel": figures["walking"]["e_vel"],
+        "falls": figures["walking"]["falls"],
+        "force_rmse_worst": max(rmse.values()) if rmse else None,
+        "survival": {k: rates[k] for k in ("x", "y", "z", "mean")},
+    }
+
+
+def saved_row(file: Path) -> dict | None:
+    """The row file `spread` wrote, or None where there is none (or it was cut off mid-write)."""
+    try:
+        return json.loads(file.read_text())
+    except (FileNotFoundError, json.JSONDecodeError):
+        return None
+
+
+def spread(
+    paths: list[Path], survival: protocols.Settings, settings: CheckSettings, rows_dir: Path
+) -> list[dict]:
+    """The `measure` row of each checkpoint in `paths`, each written to `rows_dir` as it is
+    measured; a row there of the same checkpoint file (SHA-256) and settings is reused."""
+    rows_dir.mkdir(parents=True, exist_ok=True)
+    measured_with = {"check": asdict(settings), "survival": {**asdict(survival), "progress": None}}
     rows = []
     for path in paths:
-        figures = check(path, settings, progress=False)
-        controller = Controller.load(path)
-        rates = protocols.survival(controller.variant, controller, survival)["summary"][controller.variant]
-        rmse = figures["force"]["force_rmse_n"]
-        rows.append(
-            {
-                "iteration": checkpoint.iteration_of(path),
-                "E_vel": figures["walking"]["e_vel"],
-                "falls": figures["walking"]["falls"],
-                "force_rmse_worst": max(rmse.values()) if rmse else None,
-                "survival": {k: rates[k] for k in ("x", "y", "z", "mean")},
-            }
-        )
+        file = rows_dir / f"{path.stem}.json"
+        key = {"sha256": checkpoint.source(path)["sha256"], "settings": measured_with}
+        saved = saved_row(file)
+        if saved is not None and {k: saved.get(k) for k in key} == key:
+            print(f"{path.name}: the row in {file} (same checkpoint and settings)", file=sys.stderr)
+            rows.append(saved["row"])
+            continue
+        rows.append(measure(path, survival, settings))
+        write_json(file, {**key, "checkpoint": str(path), "row": rows[-1]})
     return rows
 
 
@@ -102,7 +131,7 @@ def main() -> None:
         friction_cone=cone,
         progress=False,
     )
-    rows = spread(paths, survival, settings)
+    rows = spread(paths, survival, settings, args.out / "rows")
     summary = {
         key: {"min": float(np.min(v)), "max": float(np.max(v))}
         for key, v in (
