@@ -1,5 +1,6 @@
 """Weight averaging: the running mean, what acts for an averaging run's checkpoint, the post-hoc
-average of saved checkpoints, and the config's check that averaging starts after the freeze."""
+average of saved checkpoints and its reverse (the live weights), and the config's check that
+averaging starts after the freeze."""
 
 import importlib.util
 import json
@@ -101,6 +102,19 @@ def test_the_post_hoc_average_of_a_plain_run_is_the_averaging_run(averaging_run,
         assert torch.equal(post_hoc["weights"][name], value), name
     with pytest.raises(SystemExit, match="normalizers differ"):
         script.average_run(tmp_path / "plain", tmp_path / "early", first=1, last=1)
+    # and the reverse: the averaging run's checkpoints with their live weights acting are the
+    # plain run's, config and all
+    live = script.live_run(averaging_run, tmp_path / "live", last=2)
+    assert [p.name for p in live] == ["model_3.pt", "model_4.pt"]
+    plain = checkpoint.load(tmp_path / "plain" / "model_4.pt")
+    copied = checkpoint.load(live[-1])
+    assert copied["average"] is None and copied["config"] == plain["config"]
+    saved = json.loads((tmp_path / "live" / "config.json").read_text())
+    assert config_from_dict(saved) == config_from_dict(plain["config"])
+    name = "actor.0.weight"
+    acting = Controller.load(live[-1]).policy.state_dict()[name]
+    assert torch.equal(acting, plain["model"][name])
+    assert not torch.equal(acting, Controller.load(averaging_run).policy.state_dict()[name])
 
 
 def test_averaging_before_the_normalizers_freeze_is_refused():
