@@ -1,6 +1,6 @@
 """How stable is a run's end? `forceloco check` and Table IV survival for the last K saved
 checkpoints of a run folder, written as JSON and a Markdown table beside the shipped one.
-Each checkpoint's row is written to OUT/rows/ as soon as it is measured and reused by a rerun
+Each checkpoint's row is written to OUT/rows/ as soon as it is measured and taken by a rerun
 with the same checkpoint file and settings, so an interrupted spread continues where it stopped
 (and rows can be measured one at a time while the run still trains: `--last 1`).
 
@@ -11,15 +11,15 @@ python scripts/checkpoint_spread.py logs/ours_cpu_s1 checkpoints/ours/spread --l
 from __future__ import annotations
 
 import argparse
+import functools
 import json
-import sys
 from dataclasses import asdict
 from pathlib import Path
 from typing import get_args
 
 import numpy as np
 
-from forceloco.eval import protocols
+from forceloco.eval import protocols, records
 from forceloco.eval.check import check
 from forceloco.eval.controller import Controller
 from forceloco.eval.settings import CheckSettings
@@ -63,33 +63,22 @@ def measure(path: Path, survival: protocols.Settings, settings: CheckSettings) -
     }
 
 
-def saved_row(file: Path) -> dict | None:
-    """The row file `spread` wrote, or None where there is none (or it was cut off mid-write)."""
-    try:
-        return json.loads(file.read_text())
-    except (FileNotFoundError, json.JSONDecodeError):
-        return None
-
-
 def spread(
     paths: list[Path], survival: protocols.Settings, settings: CheckSettings, rows_dir: Path
 ) -> list[dict]:
-    """The `measure` row of each checkpoint in `paths`, each written to `rows_dir` as it is
-    measured; a row there of the same checkpoint file (SHA-256) and settings is reused."""
-    rows_dir.mkdir(parents=True, exist_ok=True)
+    """The `measure` row of each checkpoint in `paths`, each written to `rows_dir` as a record
+    (`forceloco.eval.records`) as it is measured; a record there of the same checkpoint file
+    (SHA-256) and settings is taken as it is."""
     measured_with = {"check": asdict(settings), "survival": {**asdict(survival), "progress": None}}
-    rows = []
-    for path in paths:
-        file = rows_dir / f"{path.stem}.json"
-        key = {"sha256": checkpoint.source(path)["sha256"], "settings": measured_with}
-        saved = saved_row(file)
-        if saved is not None and {k: saved.get(k) for k in key} == key:
-            print(f"{path.name}: the row in {file} (same checkpoint and settings)", file=sys.stderr)
-            rows.append(saved["row"])
-            continue
-        rows.append(measure(path, survival, settings))
-        write_json(file, {**key, "checkpoint": str(path), "row": rows[-1]})
-    return rows
+    return [
+        records.measured(
+            rows_dir / f"{path.stem}.json",
+            checkpoint.source(path),
+            measured_with,
+            functools.partial(measure, path, survival, settings),
+        )["part"]
+        for path in paths
+    ]
 
 
 def main() -> None:

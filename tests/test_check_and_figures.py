@@ -296,14 +296,15 @@ def test_checkpoint_spread_tables_a_run_without_a_force_estimate(tmp_path):
     # each row was written as it was measured, and a rerun takes a row of the same checkpoint
     # and settings from there (a marked one, to tell) and measures one of another file again
     saved = {i: json.loads((tmp_path / "spread" / "rows" / f"model_{i}.json").read_text()) for i in (1, 2)}
-    saved[1]["row"]["E_vel"] = 9.99
-    saved[2]["sha256"] = "0" * 64
+    saved[1]["part"]["E_vel"] = 9.99
+    saved[2]["source"]["sha256"] = "0" * 64
     for i, row in saved.items():
         (tmp_path / "spread" / "rows" / f"model_{i}.json").write_text(json.dumps(row))
     rerun = subprocess.run([sys.executable, str(script), *args], check=True, capture_output=True, text=True)
     again = json.loads((tmp_path / "spread" / "spread.json").read_text())["rows"]
     assert [r["E_vel"] for r in again] == [9.99, data["rows"][1]["E_vel"]]
-    assert "model_1.pt: the row in" in rerun.stderr and "model_2.pt: the row" not in rerun.stderr
+    assert "model_1.json: kept (same checkpoint file and settings)" in rerun.stderr
+    assert "model_2.json was made with another checkpoint: measuring it again" in rerun.stderr
     # a folder without checkpoints is refused, not tabled empty
     missing = [sys.executable, str(script), str(tmp_path / "none"), str(tmp_path / "s2")]
     refused = subprocess.run(missing, capture_output=True, text=True)

@@ -242,7 +242,7 @@ def test_resume_remakes_a_survival_part_without_per_robot_outcomes(smoke_checkpo
     part.write_text(json.dumps(record))
     evaluate({"dr": smoke_checkpoints["dr"]}, ["survival"], s, out, resume=True)
     assert "survived" in json.loads(part.read_text())["part"]["summary"]["dr"]
-    assert "lacks survived (made by older code): running it again" in capsys.readouterr().err
+    assert "lacks survived (made by older code): measuring it again" in capsys.readouterr().err
     # each case's rate is the robots' mean over both signs
     sign = protocols.survival_signs(s.seed, 3).reshape(3, 3)
     summary = json.loads(part.read_text())["part"]["summary"]["dr"]

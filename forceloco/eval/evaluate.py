@@ -4,25 +4,24 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import json
-import os
+import functools
 import shlex
-import sys
-import time
 from pathlib import Path
 
 from tqdm import tqdm
 
 from forceloco.errors import UsageError
-from forceloco.eval import claims, figures, protocols, report
+from forceloco.eval import claims, figures, protocols, records, report
 from forceloco.eval.controller import Controller
 from forceloco.eval.settings import friction_cone
-from forceloco.hardware import machine as this_machine
 from forceloco.nets.context import VARIANTS
 from forceloco.progress import bars
+from forceloco.results import write_json
 from forceloco.train import checkpoint
 from forceloco.train.run_folder import numerics, read_sessions
 
+# what every part ran on before the setting was recorded (records.reusable's `defaults`)
+PART_DEFAULTS = dataclasses.asdict(protocols.Settings(friction_cone="pyramidal"))
 ORDER = ("force", "tracking", "survival", "transient", "payload", "pulls", "payload-walk")
 
 
@@ -37,12 +36,6 @@ def parse_checkpoints(specs: list[str]) -> dict[str, Path]:
             raise UsageError(f"--checkpoint {spec!r}: method must be one of {', '.join(VARIANTS)}")
         out[method] = Path(path)
     return out
-
-
-def _write_json(path: Path, data: dict) -> None:
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(data, indent=1) + "\n")
-    os.replace(tmp, path)
 
 
 def _budget(given: Path, ckpt: dict, records: list[dict]) -> dict[str, str]:
@@ -70,30 +63,6 @@ def _run_folder(path: Path) -> Path | None:
     return folder if (folder / "metrics.csv").is_file() else None
 
 
-def _reusable(path: Path, source: dict, settings: dict, keeps: tuple[str, ...]) -> dict | None:
-    """The record saved at `path` (source, settings, code, part) if it was made from the same
-    checkpoint file (by SHA-256) with the same settings and its summary has every entry in
-    `keeps`, else None (and a line saying why it runs again). A setting that the part's code
-    did not have yet counts at its default."""
-    if not path.is_file():
-        return None
-    saved = json.loads(path.read_text())
-    same_checkpoint = saved.get("source", {}).get("sha256") == source["sha256"]
-    missing = [k for k in keeps if not all(k in entry for entry in saved["part"]["summary"].values())]
-    defaults = protocols.Settings(friction_cone="pyramidal")  # what every part ran on before the setting
-    made_with = {name: getattr(defaults, name) for name in settings} | saved.get("settings", {})
-    if same_checkpoint and made_with == settings and not missing:
-        return saved
-    if not same_checkpoint:
-        why = "was made with another checkpoint"
-    elif missing:
-        why = f"lacks {', '.join(missing)} (made by older code)"
-    else:
-        why = "was made with other settings"
-    tqdm.write(f"{path} {why}: running it again", file=sys.stderr)
-    return None
-
-
 def evaluate(
     checkpoints: dict[str, Path],
     protocol_names: list[str],
@@ -112,36 +81,28 @@ def evaluate(
     cone = friction_cone(settings.friction_cone, {m: c.friction_cone for m, c in controllers.items()})
     settings = dataclasses.replace(settings, friction_cone=cone)
     sources = {m: checkpoint.source(f) for m, f in files.items()}
-    # recorded with each part, not compared: parts outlive commits and machines
-    code, machine = checkpoint.code_version(), this_machine() or "unknown CPU"
     out.mkdir(parents=True, exist_ok=True)
     names = [n for n in ORDER if n in protocol_names]
     jobs = [(name, method) for name in names for method in controllers]
     parts: dict[str, list[dict]] = {name: [] for name in names}
-    records: dict[str, list[dict]] = {method: [] for method in controllers}  # each method's parts
+    made: dict[str, list[dict]] = {method: [] for method in controllers}  # each method's records
     for name, method in tqdm(jobs, desc="protocols × methods", disable=not bars(settings.progress)):
         protocol = protocols.PROTOCOLS[name]
         path = out / name.replace("-", "_") / f"{method}.json"
         used = protocol.settings(settings)
-        record = _reusable(path, sources[method], used, protocol.keeps) if resume else None
-        if record is None:
-            started = time.perf_counter()
-            part = protocol.part(method, controllers[method], settings)
-            record = {
-                "source": sources[method],
-                "settings": used,
-                "code": code,
-                "machine": machine,
-                "wall_s": round(time.perf_counter() - started, 3),
-                "part": part,
-            }
-            path.parent.mkdir(parents=True, exist_ok=True)
-            _write_json(path, record)
-            tqdm.write(f"wrote {path} ({record['wall_s']:.0f} s)", file=sys.stderr)
+        record = records.measured(
+            path,
+            sources[method],
+            used,
+            functools.partial(protocol.part, method, controllers[method], settings),
+            resume=resume,
+            defaults=PART_DEFAULTS,
+            lacks=protocol.lacks,
+        )
         parts[name].append(record["part"])
-        records[method].append(record)
+        made[method].append(record)
     results = {name: protocols.PROTOCOLS[name].join(parts[name]) for name in names}
-    budget = {m: _budget(checkpoints[m], ckpts[m], records[m]) for m in checkpoints}
+    budget = {m: _budget(checkpoints[m], ckpts[m], made[m]) for m in checkpoints}
     samples = {m: checkpoint.samples(c) for m, c in ckpts.items()}
     command = command_line(checkpoints, names, settings, out)
     write_outputs(results, files, samples, settings, out, budget, command)
@@ -179,7 +140,7 @@ def write_outputs(
         writer = csv.DictWriter(f, fieldnames=["protocol", "method", "condition", "metric", "value", "std"])
         writer.writeheader()
         writer.writerows(rows)
-    _write_json(out / "metrics.json", {n: r["summary"] for n, r in results.items()})
+    write_json(out / "metrics.json", {n: r["summary"] for n, r in results.items()}, indent=1)
     makers = {
         "force": lambda r: figures.force_sweep_figure(r, out / "fig3_force_sweep.png"),
         "payload": lambda r: figures.timeline_figure(
@@ -200,7 +161,8 @@ def write_outputs(
         figures.training_curves(runs, out / "fig7_training.png", "training curves")
     rewards = {m: claims.final_reward(run) for m, run in runs.items()}
     checked = claims.check(results, settings.survival_robots, rewards)
-    _write_json(out / "summary.json", {**comparison_summary(results, samples, settings), "claims": checked})
+    summary = {**comparison_summary(results, samples, settings), "claims": checked}
+    write_json(out / "summary.json", summary, indent=1)
     text = report.render(results, budget, {**dataclasses.asdict(settings), "out": str(out)}, command, checked)
     (out / "report.md").write_text(text)
 

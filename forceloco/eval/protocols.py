@@ -371,6 +371,10 @@ class Protocol:
         self.finish(joined["summary"])
         return joined
 
+    def lacks(self, part: dict) -> list[str]:
+        """The entries of `keeps` that a saved part's summary misses (made by older code)."""
+        return [k for k in self.keeps if not all(k in entry for entry in part["summary"].values())]
+
     def settings(self, s: Settings) -> dict:
         """The settings this protocol's numbers depend on, by name."""
         return {name: getattr(s, name) for name in (*COMMON_SETTINGS, *self.reads)}
