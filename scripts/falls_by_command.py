@@ -4,16 +4,20 @@ Robots on the evaluation env (friction 0.7, commands resampled every 5 s as in T
 case) meet one constant base-frame force for the whole rollout; each robot's first fall is
 timed from the last change of its velocity command before it, with the size of that change
 and the base tilt just before the fall (an overturn ends the episode at 60°); beside them
-the robots' mean force estimate. Prints a summary and writes JSON.
+the robots' mean force estimate, and the bias and RMSE of the velocity and force estimates
+while robots are up (from 2 s on, and up to 1 s before a robot's first fall). With
+--true-estimates the actor gets the simulator's v, ξ or both (the estimator still reads and is
+scored), which tells the falls each estimate's errors cause. Prints a summary and writes JSON.
 
 python scripts/falls_by_command.py checkpoints/ours --force 0 0 80 [--friction-cone pyramidal] \
-    [--true-estimates] [--robots 256] [--seconds 30] [--seed 0] [--json out.json]
+    [--true-estimates [lin_vel] [force]] [--robots 256] [--seconds 30] [--seed 0] [--json out.json]
 """
 
 from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -26,10 +30,42 @@ from forceloco.robot import go1
 from forceloco.train import checkpoint
 
 sys.path.insert(0, str(Path(__file__).parent))  # the sustained-push options are push_by_yaw.py's
-from push_by_yaw import push_parser, quartiles
+from push_by_yaw import given, label, push_parser, quartiles
 
 NEAR_CHANGE_S = 1.5  # a fall this soon after a command change counts as following it
 SETTLED_S = 2.0  # the robot-mean estimate is averaged from this time on
+BEFORE_FALL_S = 1.0  # estimate errors are scored up to this long before a robot's first fall
+
+
+class Scored:
+    """A controller that keeps each step's estimate error ê − y (T, N, 6: [v̂ − v, m/s; ξ̂ − ξ,
+    N], base frame) against the simulator's targets in the observation."""
+
+    def __init__(self, controller: Controller) -> None:
+        self.controller, self.variant, self.errors = controller, controller.variant, []
+
+    def __call__(self, obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray | None]:
+        actions, estimates = self.controller(obs)
+        if estimates is not None:
+            self.errors.append(estimates - obs["targets"])
+        return actions, estimates
+
+
+def estimate_errors(errors: np.ndarray, fell: np.ndarray, fall_step: np.ndarray) -> dict:
+    """Bias and RMSE per base axis of the velocity (m/s) and force (N) estimates, from the
+    errors (T, N, 6) of the steps from SETTLED_S on at which a robot is up and more than
+    BEFORE_FALL_S before its first fall (`fell`, `fall_step`: (N,))."""
+    start = round(SETTLED_S / go1.CONTROL_DT)
+    t = np.arange(errors.shape[0])[:, None]
+    scored = (t >= start) & ~(fell & (t >= fall_step - round(BEFORE_FALL_S / go1.CONTROL_DT)))
+    kept = errors[scored]  # (K, 6)
+    return {
+        name: {
+            "bias": kept[:, layout.TARGETS.slice(name)].mean(axis=0).tolist(),
+            "rmse": np.sqrt((kept[:, layout.TARGETS.slice(name)] ** 2).mean(axis=0)).tolist(),
+        }
+        for name in layout.TARGETS.names
+    }
 
 
 class Recorder:
@@ -59,11 +95,11 @@ def falls_by_command(
     seconds: float,
     cone: str | None,
     seed: int,
-    true_estimates: bool,
+    true_estimates: Sequence[str],
 ) -> dict:
-    """`cone`: None for the one the checkpoint trained on."""
-    controller = Controller.load(ckpt, true_estimates=true_estimates)
-    cone = cone or controller.friction_cone
+    """`cone`: None for the one the checkpoint trained on; `true_estimates`: as `Controller`'s."""
+    controller = Scored(Controller.load(ckpt, true_estimates=true_estimates))
+    cone = cone or controller.controller.friction_cone
     env = forceloco.make_env(robots, seed=seed, mode="eval", friction_cone=cone)
     env.reset()
     env.set_force(force)
@@ -85,7 +121,7 @@ def falls_by_command(
         "source": checkpoint.source(ckpt),  # the file measured and its SHA-256
         "force_base_n": force.tolist(),
         "friction_cone": cone,
-        "true_estimates": true_estimates,
+        "true_estimates": list(true_estimates),
         "seconds": seconds,
         "seed": seed,
         "robots": robots,
@@ -97,16 +133,20 @@ def falls_by_command(
         "tilt_before_fall_deg": quartiles(np.array(tilt)),
         # what the estimator reads the push as (None for a variant without one)
         "mean_estimate_n": None if np.isnan(estimate).all() else estimate.mean(axis=0).tolist(),
+        # [v; ξ] estimate bias and RMSE while up, m/s and N (None without estimates)
+        "estimate_error_up": estimate_errors(np.stack(controller.errors), fell, step)
+        if controller.errors
+        else None,
     }
 
 
 def main() -> None:
     a = push_parser(__doc__, force=[0.0, 0.0, 80.0], robots=256, seconds=30.0).parse_args()
     r = falls_by_command(
-        a.checkpoint, np.array(a.force), a.robots, a.seconds, a.friction_cone, a.seed, a.true_estimates
+        a.checkpoint, np.array(a.force), a.robots, a.seconds, a.friction_cone, a.seed, given(a.true_estimates)
     )
     print(
-        f"{r['source']['checkpoint']}{' (true v, ξ)' if a.true_estimates else ''}: "
+        f"{r['source']['checkpoint']}{label(given(a.true_estimates))}: "
         f"{a.force} N base frame, walking, "
         f"{r['friction_cone']} cone, {a.robots} robots × {a.seconds:g} s: {100 * r['fell']:.1f} % fell"
     )
@@ -122,6 +162,13 @@ def main() -> None:
     if r["mean_estimate_n"] is not None:
         cells = ", ".join(f"{v:.1f}" for v in r["mean_estimate_n"])
         print(f"  the robots' mean force estimate from {SETTLED_S:g} s: ({cells}) N")
+    for name, unit in (("lin_vel", "m/s"), ("force", "N")):
+        if r["estimate_error_up"] is not None:
+            e = r["estimate_error_up"][name]
+            print(
+                f"  {name} estimate while up: bias {np.round(e['bias'], 3).tolist()} {unit}, "
+                f"RMSE {np.round(e['rmse'], 3).tolist()} {unit}"
+            )
     if a.json:
         a.json.parent.mkdir(parents=True, exist_ok=True)
         a.json.write_text(json.dumps(r, indent=1) + "\n")

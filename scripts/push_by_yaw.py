@@ -8,14 +8,15 @@ their mean estimate (v m/s, ξ N, base frame) and their true v, which shows a sl
 late falls. Prints a table (and with --timeline that record) and writes JSON.
 
 python scripts/push_by_yaw.py checkpoints/ours --force 80 0 0 [--friction-cone pyramidal] \
-    [--onset-s 1] [--friction 0.85] [--true-estimates] [--robots 512] [--seconds 15] [--timeline] \
-    [--json out.json]
+    [--onset-s 1] [--friction 0.85] [--true-estimates [lin_vel] [force]] [--robots 512] \
+    [--seconds 15] [--timeline] [--json out.json]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+from collections.abc import Sequence
 from pathlib import Path
 from typing import get_args
 
@@ -71,6 +72,16 @@ def quartiles(values: np.ndarray) -> list[float] | None:
     return np.percentile(values, [0, 25, 50, 75, 100]).tolist() if len(values) else None
 
 
+def given(names: list[str] | None) -> tuple[str, ...]:
+    """What `--true-estimates` asks for: nothing when absent, both v and ξ when bare."""
+    return () if names is None else tuple(names or layout.TARGETS.names)
+
+
+def label(true_estimates: Sequence[str]) -> str:
+    """ " (true lin_vel, force)" for the estimates the actor was given, "" for none."""
+    return f" (true {', '.join(true_estimates)})" if true_estimates else ""
+
+
 def push_parser(doc: str, force: list[float], robots: int, seconds: float) -> argparse.ArgumentParser:
     """The options every sustained-push diagnostic shares (this script's and
     falls_by_command.py's), with their defaults: force (base frame, N), robots, seconds."""
@@ -83,7 +94,11 @@ def push_parser(doc: str, force: list[float], robots: int, seconds: float) -> ar
         "--friction-cone", choices=get_args(go1.FrictionCone), default=None, help="default: its training cone"
     )
     parser.add_argument(
-        "--true-estimates", action="store_true", help="the actor gets the simulator's v and ξ"
+        "--true-estimates",
+        nargs="*",
+        choices=layout.TARGETS.names,
+        default=None,
+        help="the actor gets the simulator's value of these estimates (none named: both v and ξ)",
     )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", type=Path, default=None)
@@ -105,9 +120,9 @@ def push_by_yaw(
     cone: str | None,
     friction: float | None,
     seed: int,
-    true_estimates: bool = False,
+    true_estimates: Sequence[str] = (),
 ) -> dict:
-    """`cone`: None for the one the checkpoint trained on."""
+    """`cone`: None for the one the checkpoint trained on; `true_estimates`: as `Controller`'s."""
     controller = Controller.load(ckpt, true_estimates=true_estimates)
     cone = cone or controller.friction_cone
     env = forceloco.make_env(robots, seed=seed, mode="eval", friction_cone=cone)
@@ -142,7 +157,7 @@ def push_by_yaw(
         "source": checkpoint.source(ckpt),  # the file measured and its SHA-256
         "force_base_n": force.tolist(),
         "friction_cone": cone,
-        "true_estimates": true_estimates,
+        "true_estimates": list(true_estimates),
         "friction": float(env.backend.friction()[0]),
         "onset_s": onset_s,
         "seconds": seconds,
@@ -184,10 +199,10 @@ def main() -> None:
         a.friction_cone,
         a.friction,
         a.seed,
-        a.true_estimates,
+        given(a.true_estimates),
     )
     print(
-        f"{result['source']['checkpoint']}{' (true v, ξ)' if a.true_estimates else ''}: "
+        f"{result['source']['checkpoint']}{label(given(a.true_estimates))}: "
         f"{a.force} N base frame "
         f"from {a.onset_s:g} s, {result['friction_cone']} cone, friction {result['friction']:g}, "
         f"{a.robots} robots × {a.seconds:g} s: {100 * result['fell']:.1f} % fell"

@@ -53,7 +53,8 @@ def readings(
     """Per reading, per lift (N): mean estimated f_z (N) and base height (m) after settling;
     and the deployed robots' mean raw history per lift at the end (len(lifts), 450). The three
     readings share the deployed `controller`'s policy."""
-    true_force = Controller(controller.policy, controller.source, True, controller.friction_cone)
+    given = layout.TARGETS.names  # the simulator's v and ξ
+    true_force = Controller(controller.policy, controller.source, given, controller.friction_cone)
     actors = dict(zip(READINGS, (controller, NoisyActions(controller, seed), true_force), strict=True))
     forces = np.array([[0.0, 0.0, lift] for lift in lifts])
     physics = {"friction_cone": controller.friction_cone}

@@ -167,27 +167,62 @@ def test_standing_under_holds_each_condition_force_on_its_robots_with_a_zero_com
     assert env.cfg.mode == "eval"
 
 
-def test_true_estimates_replace_only_v_and_xi_in_the_actor_input(smoke_run):
+def test_true_estimates_replace_only_the_named_estimates_in_the_actor_input(smoke_run):
     import torch
 
     from forceloco import make_env
+    from forceloco.env import layout
+    from forceloco.errors import UsageError
     from forceloco.eval.controller import Controller
 
     env = make_env(3, seed=2, mode="eval")
     obs = env.reset()
     env.set_force(np.array([[0.0, 0.0, -30.0]] * 3))
     obs, *_ = env.step(np.zeros((3, 12)))
-    normal, true = Controller.load(smoke_run), Controller.load(smoke_run, true_estimates=True)
+    normal = Controller.load(smoke_run)
     a_normal, e_normal = normal(obs)
-    a_true, e_true = true(obs)
-    np.testing.assert_array_equal(e_true, e_normal)  # the estimator's own figures are reported
-    assert not np.allclose(a_true, a_normal)
-    pol = true.policy
+    pol = normal.policy
     with torch.no_grad():
         x = pol.normalize({k: torch.from_numpy(v) for k, v in obs.items()})
-        z = pol.context(x)[:, 6:]
-        expected = pol.actor(torch.cat([x["policy"], x["targets"], z], dim=-1))
-    np.testing.assert_allclose(a_true, expected.numpy(), rtol=1e-6)
+        context = pol.context(x)
+    v, xi = slice(0, 3), slice(3, 6)  # [v; ξ], then z
+    inputs = {
+        ("lin_vel", "force"): (x["targets"], context[:, 6:]),
+        ("lin_vel",): (x["targets"][:, v], context[:, xi], context[:, 6:]),
+        ("force",): (context[:, v], x["targets"][:, xi], context[:, 6:]),
+    }
+    assert layout.TARGETS.slice("lin_vel") == v and layout.TARGETS.slice("force") == xi
+    for given, parts in inputs.items():
+        a_true, e_true = Controller.load(smoke_run, true_estimates=given)(obs)
+        np.testing.assert_array_equal(e_true, e_normal)  # the estimator's own figures are reported
+        assert not np.allclose(a_true, a_normal)
+        with torch.no_grad():
+            expected = pol.actor(torch.cat([x["policy"], *parts], dim=-1))
+        np.testing.assert_allclose(a_true, expected.numpy(), rtol=1e-6, atol=1e-7)
+    with pytest.raises(UsageError, match="true estimates of height: choose from lin_vel, force"):
+        Controller.load(smoke_run, true_estimates=("height",))(obs)
+
+
+def test_push_scripts_read_true_estimates_as_none_both_or_the_named(tmp_path):
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).parents[1] / "scripts" / "push_by_yaw.py"
+    spec = importlib.util.spec_from_file_location("push_by_yaw", script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    parser = module.push_parser("push", force=[80.0, 0.0, 0.0], robots=2, seconds=1.0)
+    read = {
+        (): (),
+        ("--true-estimates",): ("lin_vel", "force"),
+        ("--true-estimates", "force"): ("force",),
+        ("--true-estimates", "lin_vel"): ("lin_vel",),
+    }
+    for words, expected in read.items():
+        assert module.given(parser.parse_args(["ckpt", *words]).true_estimates) == expected
+    assert module.label(("force",)) == " (true force)" and module.label(()) == ""
+    with pytest.raises(SystemExit):
+        parser.parse_args(["ckpt", "--true-estimates", "height"])
 
 
 def test_true_estimates_refuse_a_variant_without_estimates(tmp_path):
@@ -386,6 +421,21 @@ def test_falls_by_command_times_falls_from_the_last_command_change(smoke_run, tm
     assert [module.last_change(commands, t) for t in range(6)] == [0, 0, 2, 2, 4, 4]
     assert module.last_change(np.zeros((3, 3)), 2) == 0
 
+    # estimate errors are scored from 2 s on, while up and more than 1 s before a first fall
+    dt = module.go1.CONTROL_DT
+    start, before = round(module.SETTLED_S / dt), round(module.BEFORE_FALL_S / dt)
+    errors = np.zeros((start + 2 * before, 2, 6))
+    errors[:, 0, 0] = 1.0  # robot 0: v̂_x 1 m/s high throughout, never falls
+    errors[:, 1, 5] = -3.0  # robot 1: ξ̂_z 3 N low until it falls …
+    errors[start + before :, 1, 5] = 100.0  # … and wrong in its last second and after
+    errors[:start] = 50.0  # and anything before 2 s is not scored
+    scored = module.estimate_errors(errors, np.array([False, True]), np.array([-1, start + 2 * before]))
+    n0, n1 = 2 * before, before  # steps scored per robot
+    assert scored["lin_vel"]["bias"] == pytest.approx([n0 / (n0 + n1), 0.0, 0.0])
+    assert scored["lin_vel"]["rmse"] == pytest.approx([np.sqrt(n0 / (n0 + n1)), 0.0, 0.0])
+    assert scored["force"]["bias"] == pytest.approx([0.0, 0.0, -3.0 * n1 / (n0 + n1)])
+    assert scored["force"]["rmse"] == pytest.approx([0.0, 0.0, np.sqrt(9.0 * n1 / (n0 + n1))])
+
     out = tmp_path / "falls.json"
     args = [str(smoke_run), "--robots", "4", "--seconds", "2.1", "--force", "0", "0", "60"]
     args += ["--json", str(out)]  # 2.1 s: the estimate is averaged from 2 s
@@ -394,6 +444,9 @@ def test_falls_by_command_times_falls_from_the_last_command_change(smoke_run, tm
     assert data["robots"] == 4 and data["force_base_n"] == [0.0, 0.0, 60.0]
     assert 0.0 <= data["fell"] <= 1.0 and len(data["mean_estimate_n"]) == 3
     assert data["source"] == checkpoint.source(smoke_run)
+    errors = data["estimate_error_up"]
+    assert set(errors) == {"lin_vel", "force"} and all(len(e["rmse"]) == 3 for e in errors.values())
+    assert data["true_estimates"] == []
 
 
 def test_standing_lift_reads_a_known_lift_three_ways(tmp_path):

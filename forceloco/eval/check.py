@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 import forceloco
+from forceloco.env import layout
 from forceloco.eval import metrics, rollout
 from forceloco.eval.controller import Controller
 from forceloco.eval.settings import SETTLE_S, CheckSettings, friction_cone
@@ -112,7 +113,7 @@ def check(
     """Print and return the walking and force-estimation figures of a checkpoint (see
     CheckSettings for the diagnostics `true_estimates` and `friction`)."""
     true_estimates, friction, robots, seconds = s.true_estimates, s.friction, s.robots, s.seconds
-    controller = Controller.load(path, true_estimates=true_estimates)
+    controller = Controller.load(path, true_estimates=layout.TARGETS.names if true_estimates else ())
     cone = friction_cone(s.friction_cone, {controller.variant: controller.friction_cone})
     physics = {"backend": s.backend, "device": s.device, "friction_cone": cone}
     walk = walking(controller, robots, seconds, s.seed, friction, progress, physics)

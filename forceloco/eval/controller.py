@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -20,25 +21,26 @@ class Controller:
         self,
         policy: ActorCritic,
         source: str = "",
-        true_estimates: bool = False,
+        true_estimates: Sequence[str] = (),
         friction_cone: go1.FrictionCone = go1.FRICTION_CONE,
     ):
-        """`true_estimates`: feed the actor the simulator's v and ξ instead of the estimated
-        ones (a diagnostic that separates estimation errors from policy errors);
+        """`true_estimates`: the estimates ("lin_vel", "force"; `layout.TARGETS`) for which the
+        actor is fed the simulator's value (a diagnostic that separates estimation errors from
+        policy errors, and one estimate's from the other's);
         `friction_cone`: the feet-floor cone the policy trained on, which evaluations use
         unless told otherwise."""
         self.policy = policy.eval()
         self.variant = policy.variant
         self.source = source
-        self.true_estimates = true_estimates
+        self.true_estimates = tuple(true_estimates)
         self.friction_cone = friction_cone
 
     @classmethod
-    def load(cls, path: Path, variant: str | None = None, true_estimates: bool = False) -> Controller:
+    def load(cls, path: Path, variant: str | None = None, true_estimates: Sequence[str] = ()) -> Controller:
         return cls.from_checkpoint(checkpoint.load(Path(path), variant), str(path), true_estimates)
 
     @classmethod
-    def from_checkpoint(cls, ckpt: dict, source: str = "", true_estimates: bool = False) -> Controller:
+    def from_checkpoint(cls, ckpt: dict, source: str = "", true_estimates: Sequence[str] = ()) -> Controller:
         """A controller from a loaded (checked) checkpoint dict."""
         policy = ActorCritic(ckpt["variant"])
         policy.load_state_dict(policy_weights(ckpt))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import torch
 from torch import nn
@@ -51,22 +52,29 @@ class ActorCritic(nn.Module):
         return out
 
     # ---------------------------------------------------------------- heads
-    def actor_mean(self, x: Inputs, true_estimates: bool = False) -> tuple[torch.Tensor, torch.Tensor]:
+    def actor_mean(self, x: Inputs, true_estimates: Sequence[str] = ()) -> tuple[torch.Tensor, torch.Tensor]:
         """(action mean (B, 12), context (B, k)) from normalized inputs.
 
-        `true_estimates` (diagnostic, variants that estimate): the actor gets the simulator's
-        normalized [v̄; ξ̄] in place of the estimated ones (z stays); the returned context is
-        still the estimator's own, so its estimates can be scored alongside.
+        `true_estimates` (diagnostic, variants that estimate): the segments of the targets
+        ("lin_vel", "force": `layout.TARGETS`) for which the actor gets the simulator's
+        normalized value in place of the estimate (z and the others stay); the returned
+        context is still the estimator's own, so its estimates can be scored alongside.
         """
         context = self.context(x)
-        actor_context = context
-        if true_estimates:
-            if not self.context.estimates_targets:
-                raise UsageError(
-                    f"true estimates need a variant that estimates v and ξ (ours), not {self.variant!r}"
-                )
-            size = layout.TARGETS.size
-            actor_context = torch.cat([x["targets"].to(context.dtype), context[:, size:]], dim=-1)
+        if not true_estimates:
+            return self.actor_on(x["policy"], context), context
+        if not self.context.estimates_targets:
+            raise UsageError(
+                f"true estimates need a variant that estimates v and ξ (ours), not {self.variant!r}"
+            )
+        unknown = sorted(set(true_estimates) - set(layout.TARGETS.names))
+        if unknown:
+            names = ", ".join(layout.TARGETS.names)
+            raise UsageError(f"true estimates of {', '.join(unknown)}: choose from {names}")
+        actor_context = context.clone()
+        for name in true_estimates:
+            part = layout.TARGETS.slice(name)
+            actor_context[:, part] = x["targets"][:, part].to(context.dtype)
         return self.actor_on(x["policy"], actor_context), context
 
     def actor_on(self, policy_obs: torch.Tensor, context: torch.Tensor) -> torch.Tensor:
