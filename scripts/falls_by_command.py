@@ -15,7 +15,6 @@ python scripts/falls_by_command.py checkpoints/ours --force 0 0 80 [--friction-c
 
 from __future__ import annotations
 
-import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -26,6 +25,7 @@ import forceloco
 from forceloco.env import layout
 from forceloco.eval import rollout
 from forceloco.eval.controller import Controller
+from forceloco.results import write_json
 from forceloco.robot import go1
 from forceloco.train import checkpoint
 
@@ -42,7 +42,7 @@ class Scored:
     N], base frame) against the simulator's targets in the observation."""
 
     def __init__(self, controller: Controller) -> None:
-        self.controller, self.variant, self.errors = controller, controller.variant, []
+        self.controller, self.errors = controller, []
 
     def __call__(self, obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray | None]:
         actions, estimates = self.controller(obs)
@@ -59,12 +59,10 @@ def estimate_errors(errors: np.ndarray, fell: np.ndarray, fall_step: np.ndarray)
     t = np.arange(errors.shape[0])[:, None]
     scored = (t >= start) & ~(fell & (t >= fall_step - round(BEFORE_FALL_S / go1.CONTROL_DT)))
     kept = errors[scored]  # (K, 6)
+    segments = {name: kept[:, layout.TARGETS.slice(name)] for name in layout.TARGETS.names}
     return {
-        name: {
-            "bias": kept[:, layout.TARGETS.slice(name)].mean(axis=0).tolist(),
-            "rmse": np.sqrt((kept[:, layout.TARGETS.slice(name)] ** 2).mean(axis=0)).tolist(),
-        }
-        for name in layout.TARGETS.names
+        name: {"bias": e.mean(axis=0).tolist(), "rmse": np.sqrt((e**2).mean(axis=0)).tolist()}
+        for name, e in segments.items()
     }
 
 
@@ -98,8 +96,8 @@ def falls_by_command(
     true_estimates: Sequence[str],
 ) -> dict:
     """`cone`: None for the one the checkpoint trained on; `true_estimates`: as `Controller`'s."""
-    controller = Scored(Controller.load(ckpt, true_estimates=true_estimates))
-    cone = cone or controller.controller.friction_cone
+    loaded = Controller.load(ckpt, true_estimates=true_estimates)
+    controller, cone = Scored(loaded), cone or loaded.friction_cone
     env = forceloco.make_env(robots, seed=seed, mode="eval", friction_cone=cone)
     env.reset()
     env.set_force(force)
@@ -146,7 +144,7 @@ def main() -> None:
         a.checkpoint, np.array(a.force), a.robots, a.seconds, a.friction_cone, a.seed, given(a.true_estimates)
     )
     print(
-        f"{r['source']['checkpoint']}{label(given(a.true_estimates))}: "
+        f"{r['source']['checkpoint']}{label(r['true_estimates'])}: "
         f"{a.force} N base frame, walking, "
         f"{r['friction_cone']} cone, {a.robots} robots × {a.seconds:g} s: {100 * r['fell']:.1f} % fell"
     )
@@ -162,16 +160,15 @@ def main() -> None:
     if r["mean_estimate_n"] is not None:
         cells = ", ".join(f"{v:.1f}" for v in r["mean_estimate_n"])
         print(f"  the robots' mean force estimate from {SETTLED_S:g} s: ({cells}) N")
-    for name, unit in (("lin_vel", "m/s"), ("force", "N")):
-        if r["estimate_error_up"] is not None:
-            e = r["estimate_error_up"][name]
+    if r["estimate_error_up"] is not None:
+        for segment in layout.TARGETS.segments:
+            e, unit = r["estimate_error_up"][segment.name], segment.unit
             print(
-                f"  {name} estimate while up: bias {np.round(e['bias'], 3).tolist()} {unit}, "
+                f"  {segment.name} estimate while up: bias {np.round(e['bias'], 3).tolist()} {unit}, "
                 f"RMSE {np.round(e['rmse'], 3).tolist()} {unit}"
             )
     if a.json:
-        a.json.parent.mkdir(parents=True, exist_ok=True)
-        a.json.write_text(json.dumps(r, indent=1) + "\n")
+        write_json(a.json, r, indent=1)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,6 @@ python scripts/push_by_yaw.py checkpoints/ours --force 80 0 0 [--friction-cone p
 from __future__ import annotations
 
 import argparse
-import json
 from collections.abc import Sequence
 from pathlib import Path
 from typing import get_args
@@ -27,6 +26,7 @@ from forceloco.env import layout
 from forceloco.env.spatial import quat_to_rotmat, yaw
 from forceloco.eval import rollout
 from forceloco.eval.controller import Controller
+from forceloco.results import write_json
 from forceloco.robot import go1
 from forceloco.train import checkpoint
 
@@ -202,7 +202,7 @@ def main() -> None:
         given(a.true_estimates),
     )
     print(
-        f"{result['source']['checkpoint']}{label(given(a.true_estimates))}: "
+        f"{result['source']['checkpoint']}{label(result['true_estimates'])}: "
         f"{a.force} N base frame "
         f"from {a.onset_s:g} s, {result['friction_cone']} cone, friction {result['friction']:g}, "
         f"{a.robots} robots × {a.seconds:g} s: {100 * result['fell']:.1f} % fell"
@@ -222,8 +222,7 @@ def main() -> None:
     if a.timeline:
         print_timeline(result["timeline"])
     if a.json:
-        a.json.parent.mkdir(parents=True, exist_ok=True)
-        a.json.write_text(json.dumps(result, indent=1) + "\n")
+        write_json(a.json, result, indent=1)
 
 
 if __name__ == "__main__":
