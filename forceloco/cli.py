@@ -163,6 +163,7 @@ def deploy(
     sweep: bool = False,
     seconds: float = 20.0,
     json: Path | None = None,
+    resume: bool = False,
     robot_ip: str = "192.168.123.10",
     live: bool = False,
     log: Path | None = None,
@@ -182,7 +183,9 @@ def deploy(
         sweep: --sim: walking (1 m/s) and standing under ±10/30/50 N along each base axis
             and with no force, each --seconds long, in both physics; a table and its bars.
         seconds: how long, s.
-        json: write the sim-to-sim figures here.
+        json: write the sim-to-sim figures here (with the checkpoint and the settings).
+        resume: keep the --json result where it was measured on the same checkpoint file with
+            the same settings, instead of measuring it again.
         robot_ip: the Go1's low-level address.
         live: send commands to the robot (default: dry-run, nothing is sent).
         log: dry-run/live command log (CSV: tick, phase, q targets).
@@ -194,13 +197,18 @@ def deploy(
         raise UsageError(f"--payload is a mass in kg and must be ≥ 0, got {payload}")
     if json is not None and not json.parent.is_dir():
         raise MissingFileError(f"--json {json}: folder {json.parent} does not exist")
+    if resume and json is None:
+        raise UsageError("--resume keeps the result written to --json; give --json FILE")
     if sim:
-        from forceloco.deploy.sim_to_sim import simulated
+        from forceloco.deploy.sim_to_sim import scenario, simulated, simulated_table
+        from forceloco.eval.records import reusable
 
-        figures, text = simulated(runtime, seconds, command, leash, payload, force, sweep)
-        print(text)
-        if json is not None:
-            write_json(json, figures)
+        settings = scenario(seconds, command, leash, payload, force, sweep)
+        kept = reusable(json, runtime.source, settings) if resume else None
+        result = kept or simulated(runtime, settings)
+        print(simulated_table(result))
+        if json is not None and kept is None:
+            write_json(json, result)
             print(f"wrote {json}")
         return
     if leash is not None or payload or force is not None or sweep:

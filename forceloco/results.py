@@ -1,12 +1,15 @@
 """Result files: one way to write a JSON report (atomically, newline-terminated, parents made)
-and to read one back."""
+and to read one back, and the code version a result or checkpoint records as what made it."""
 
 from __future__ import annotations
 
 import json
 import os
+import subprocess
 from pathlib import Path
 from typing import Any
+
+from forceloco import __version__
 
 
 def write_json(path: Path, data: Any, indent: int = 2) -> None:
@@ -25,3 +28,24 @@ def read_json(path: Path) -> Any | None:
         return json.loads(Path(path).read_text())
     except (FileNotFoundError, json.JSONDecodeError):
         return None
+
+
+def code_version() -> str:
+    """Package version plus the git commit of the working tree, if there is one."""
+    try:
+        commit = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"],
+            capture_output=True,
+            text=True,
+            check=True,
+            cwd=Path(__file__).parent,
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            cwd=Path(__file__).parent,
+        ).stdout.strip()
+        return f"{__version__}+{commit}{'-dirty' if dirty else ''}"
+    except (OSError, subprocess.CalledProcessError):
+        return __version__

@@ -325,8 +325,16 @@ def test_deploy_sim_cli_reports_the_gap(exported, tmp_path, capsys):
         ]
     )
     figures = json.loads(out.read_text())
-    assert set(figures) == {"source", "training", "menagerie", "gap"}
+    assert set(figures) == {"source", "settings", "training", "menagerie", "gap"}
     assert figures["source"] == shipped_source()
+    assert figures["settings"] == {
+        "seconds": 4.0,
+        "command": [0.5, 0.0, 0.0],
+        "leash": None,
+        "payload_kg": 3.0,
+        "force_base": None,
+        "sweep": False,
+    }
     assert figures["gap"]["e_vel"] == pytest.approx(
         figures["menagerie"]["e_vel"] - figures["training"]["e_vel"]
     )
@@ -421,7 +429,49 @@ def test_force_sweep_covers_every_case_and_judges_the_menagerie_bars(exported, m
     assert summary["worst_force_rmse_n"] == 5.0 and summary["walking_bias_n"] == [1.0, 0.0, 0.0]
     assert result["pass"] == {"worst_force_rmse": False, "walking_bias": True, "no_falls": True}
     assert "| walking | −50 N z | 5.00 | 5.00 |" in force_sweep.table(result)
-    assert result["source"] == shipped_source()
+
+
+def test_deploy_sim_resume_keeps_a_result_of_the_same_checkpoint_and_settings(
+    exported, tmp_path, monkeypatch, capsys
+):
+    """--resume takes the --json result back (and prints its table) when it names the same
+    checkpoint file and settings; other settings, another checkpoint or an older layout are
+    measured again."""
+    from forceloco.deploy import sim_to_sim
+
+    runs = []
+
+    def fake(runtime, seconds, command, leash, payload_kg, force_base):
+        runs.append(seconds)
+        summary = {"e_vel": seconds / 100, "force_rmse_n": 1.0, "fell": False}
+        return {"training": summary, "menagerie": summary, "gap": {"e_vel": 0.0, "force_rmse_n": 0.0}}
+
+    monkeypatch.setattr(sim_to_sim, "sim_to_sim", fake)
+    out = tmp_path / "walk.json"
+
+    def deploy(seconds: str, *extra: str) -> str:
+        capsys.readouterr()
+        walk = ("deploy", "--onnx", str(exported), "--sim", "--command", "1", "0", "0")
+        cli.main([*walk, "--seconds", seconds, "--json", str(out), *extra])
+        return capsys.readouterr()
+
+    deploy("3")
+    made = out.stat().st_mtime_ns
+    kept = deploy("3", "--resume")
+    assert runs == [3.0] and out.stat().st_mtime_ns == made
+    assert "kept (same checkpoint file and settings)" in kept.err and "0.030" in kept.out
+    assert "other settings: measuring it again" in deploy("4", "--resume").err and runs == [3.0, 4.0]
+    data = json.loads(out.read_text())
+    out.write_text(json.dumps({**data, "source": {**data["source"], "sha256": "0" * 64}}))
+    assert "another checkpoint: measuring it again" in deploy("4", "--resume").err
+    out.write_text("[]")  # a bare list, as results were written before they named their source
+    deploy("4", "--resume")
+    assert runs == [3.0, 4.0, 4.0, 4.0] and json.loads(out.read_text())["source"] == shipped_source()
+    deploy("4")  # without --resume: measured again
+    assert len(runs) == 5
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["deploy", "--onnx", str(exported), "--sim", "--command", "1", "0", "0", "--resume"])
+    assert stop.value.code == 2 and "give --json FILE" in capsys.readouterr().err
 
 
 def test_deploy_sim_refuses_mixed_scenarios(exported, capsys):

@@ -131,7 +131,6 @@ def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
     assert set(made) == {"walk_1mps.json", "payload_5kg.json", "leash_turn180.json", "leash"}
     assert {m["source"]["sha256"] for m in made.values()} == {ours}
     assert made["leash"]["complete"] and len(made["leash"]["trials"]) == 18
-    made_at = stamps(results)
     for variant in VARIANTS:
         shipped = checkpoint.load(tmp_path / "checkpoints" / variant / "model.pt")
         assert (shipped["variant"], shipped["iteration"]) == (variant, 3)
@@ -140,15 +139,23 @@ def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
         assert "trained in these sessions" in card and "  - from iteration 0 (" in card
 
     # Interrupted after training dr but before shipping it: ship it again without training.
+    # And the leash report before its last trial (Menagerie, no trial folder): only that one runs.
     metrics = tmp_path / "logs" / "dr_smoke_s7" / "metrics.csv"
     rows = metrics.read_text()
     (tmp_path / "checkpoints" / "dr" / "model.pt").unlink()
+    leash = results / "leash_guidance" / "summary.json"
+    leash.write_text(json.dumps({**made["leash"], "complete": False, "trials": made["leash"]["trials"][:-1]}))
+    made_at = stamps(results)
     second = reproduce(tmp_path)
     assert second.returncode == 0, second.stderr[-3000:]
     for variant in ("ours", "ia", "oracle"):
         assert f"{variant}: {tmp_path}/checkpoints/{variant} is the final checkpoint" in second.stdout
     assert metrics.read_text() == rows
-    assert stamps(results) == made_at  # Ours was not reshipped: its results are kept
+    assert "17 of 18 trials kept" in second.stdout
+    resumed = json.loads(leash.read_text())
+    assert resumed["complete"] and resumed["trials"][:-1] == made["leash"]["trials"][:-1]
+    assert len(resumed["trials"]) == 18
+    assert {p for p, t in stamps(results).items() if made_at[p] != t} == {str(leash)}  # the rest kept
     assert checkpoint.load(tmp_path / "checkpoints" / "dr" / "model.pt")["iteration"] == 3
 
     # A shipped checkpoint of an earlier recipe is not the final one: its run is shipped again.

@@ -10,6 +10,7 @@ import time
 import pytest
 
 from forceloco import cli, hardware
+from forceloco.results import code_version
 from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
 from forceloco.train.logger import csv_up_to, read_csv, time_spent
@@ -157,7 +158,7 @@ def test_a_resumed_run_repeats_the_uninterrupted_one_bit_for_bit(tmp_path):
     # each (re)start recorded where it began, with what code and machine
     sessions = read_sessions(tmp_path / "cut")
     assert [r["iteration"] for r in sessions] == ["0", "3"]
-    assert {r["code_version"] for r in sessions} == {checkpoint.code_version()}
+    assert {r["code_version"] for r in sessions} == {code_version()}
     assert all(r["bf16_autocast"] in ("True", "False") and int(r["torch_threads"]) >= 1 for r in sessions)
     assert {r["cpu_model"] for r in sessions} == {hardware.machine()}  # model and vector extension
     assert len(read_sessions(tmp_path / "whole")) == 1

@@ -54,8 +54,6 @@ def sweep(runtime: Runtime, seconds: float = 10.0, progress: bool = True) -> dic
         "no_falls": menagerie["falls"] == 0,
     }
     return {
-        "source": runtime.source,
-        "seconds": seconds,
         "commands": MOTIONS,
         "rows": rows,
         "summary": summary,

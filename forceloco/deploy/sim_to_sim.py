@@ -66,34 +66,57 @@ def sim_to_sim_table(figures: dict[str, dict]) -> str:
     return "\n".join(lines)
 
 
-def simulated(
-    runtime: Runtime,
+def scenario(
     seconds: float,
     command: Sequence[float] | None = None,
     leash: PathName | None = None,
     payload_kg: float = 0.0,
     force_base: Sequence[float] | None = None,
     sweep: bool = False,
-) -> tuple[dict, str]:
-    """`forceloco deploy --sim`: the force sweep, or one scenario (a fixed command, optionally
-    with a constant base-frame force, or a leash path) in both physics; figures and table."""
-    if sweep:
+) -> dict:
+    """The settings of a `forceloco deploy --sim` run, checked: the force sweep, or one scenario
+    (a fixed command v_x, v_y m/s, ω_z rad/s, optionally with a constant base-frame force in N,
+    or a leash path), each `seconds` long, with `payload_kg` welded under the trunk."""
+    if sweep and (command is not None or leash is not None or force_base is not None or payload_kg):
+        raise UsageError(
+            "--sweep sets its own commands and forces; drop --command, --leash, --force, --payload"
+        )
+    if not sweep and (command is None) == (leash is None):
+        raise UsageError("give either --command VX VY WZ or --leash PATH (or --sweep)")
+    return {
+        "seconds": float(seconds),
+        "command": None if command is None else [float(c) for c in command],
+        "leash": leash,
+        "payload_kg": float(payload_kg),
+        "force_base": None if force_base is None else [float(f) for f in force_base],
+        "sweep": sweep,
+    }
+
+
+def simulated(runtime: Runtime, settings: dict) -> dict:
+    """A `scenario` in both physics: its figures, with the checkpoint they were measured on
+    (`source`) and the `settings`."""
+    s = settings
+    if s["sweep"]:
         from forceloco.deploy import force_sweep
 
-        if command is not None or leash is not None or force_base is not None or payload_kg:
-            raise UsageError(
-                "--sweep sets its own commands and forces; drop --command, --leash, --force, --payload"
-            )
-        figures = force_sweep.sweep(runtime, seconds)
-        return figures, force_sweep.table(figures)
-    if (command is None) == (leash is None):
-        raise UsageError("give either --command VX VY WZ or --leash PATH (or --sweep)")
-    figures = sim_to_sim(
-        runtime,
-        seconds,
-        None if command is None else np.asarray(command, dtype=float),
-        leash,
-        payload_kg,
-        force_base=None if force_base is None else np.asarray(force_base, dtype=float),
-    )
-    return {"source": runtime.source, **figures}, sim_to_sim_table(figures)
+        figures = force_sweep.sweep(runtime, s["seconds"])
+    else:
+        figures = sim_to_sim(
+            runtime,
+            s["seconds"],
+            None if s["command"] is None else np.asarray(s["command"]),
+            s["leash"],
+            s["payload_kg"],
+            force_base=None if s["force_base"] is None else np.asarray(s["force_base"]),
+        )
+    return {"source": runtime.source, "settings": settings, **figures}
+
+
+def simulated_table(result: dict) -> str:
+    """The table `forceloco deploy --sim` prints for a `simulated` result (or a kept one)."""
+    if result["settings"]["sweep"]:
+        from forceloco.deploy import force_sweep
+
+        return force_sweep.table(result)
+    return sim_to_sim_table(result)

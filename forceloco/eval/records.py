@@ -15,8 +15,7 @@ from typing import Any
 from tqdm import tqdm
 
 from forceloco.hardware import machine
-from forceloco.results import read_json, write_json
-from forceloco.train import checkpoint
+from forceloco.results import code_version, read_json, write_json
 
 
 def reusable(
@@ -65,7 +64,7 @@ def measured(
     record = {
         "source": source,
         "settings": settings,
-        "code": checkpoint.code_version(),
+        "code": code_version(),
         "machine": machine() or "unknown CPU",
         "wall_s": round(time.perf_counter() - started, 3),
         "part": part,

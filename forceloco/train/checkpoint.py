@@ -9,13 +9,12 @@ from __future__ import annotations
 import hashlib
 import io
 import os
-import subprocess
 from pathlib import Path
 from typing import Any
 
-from forceloco import __version__
 from forceloco.env import layout
 from forceloco.errors import UsageError
+from forceloco.results import code_version
 from forceloco.robot import go1
 from forceloco.train.average import policy_weights
 
@@ -25,27 +24,6 @@ LAYOUT = {"policy": layout.POLICY.size, "history": layout.HISTORY_SIZE, "critic"
 
 class CheckpointError(UsageError):
     """A checkpoint is missing, unreadable, or made for something else."""
-
-
-def code_version() -> str:
-    """Package version plus the git commit of the working tree, if there is one."""
-    try:
-        commit = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"],
-            capture_output=True,
-            text=True,
-            check=True,
-            cwd=Path(__file__).parent,
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
-            capture_output=True,
-            text=True,
-            cwd=Path(__file__).parent,
-        ).stdout.strip()
-        return f"{__version__}+{commit}{'-dirty' if dirty else ''}"
-    except (OSError, subprocess.CalledProcessError):
-        return __version__
 
 
 def save(path: Path, payload: dict[str, Any]) -> None:

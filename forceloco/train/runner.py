@@ -19,7 +19,7 @@ from forceloco.errors import UsageError
 from forceloco.hardware import machine
 from forceloco.nets.actor_critic import ActorCritic
 from forceloco.progress import bars
-from forceloco.results import write_json
+from forceloco.results import code_version, write_json
 from forceloco.train import checkpoint
 from forceloco.train.average import WeightAverage
 from forceloco.train.config import TrainConfig, config_from_dict
@@ -62,7 +62,7 @@ class Runner:
         self.iteration = 0
         self.samples = 0  # env steps trained on, including those of a warm-start's runs
         self.wall_s = 0.0  # seconds of training wall time (collect + update), over resumes too
-        self.code_version = checkpoint.code_version()  # of the code this process runs
+        self.code_version = code_version()  # of the code this process runs
         self.average = WeightAverage()  # of the checkpoints' acting weights from cfg.average_from on
         self.obs = self.env.reset()
         self._returns = np.zeros(cfg.num_envs)
