@@ -2,6 +2,10 @@
 shipped folders, from the files `scripts/acceptance.sh` wrote in each folder's acceptance/: a
 Markdown table with a column per folder (a met bar in bold) and the count of bars met.
 
+A bar is judged only on its protocol's counts or more (`PROTOCOL`: `forceloco check`'s
+defaults, Table IV's 1024 robots per case, 10 s per sweep case); a figure measured on fewer
+robots or seconds, or with the true estimates given to the actor, is shown as not judged.
+
 python scripts/acceptance_table.py checkpoints/ours runs/ours_p5_s7/final [--json T.json] [--md T.md]
 """
 
@@ -10,17 +14,26 @@ from __future__ import annotations
 import argparse
 import json
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from forceloco.deploy.force_sweep import WALKING_BIAS_MAX, WORST_RMSE_MAX  # the sweep's own bars
-from forceloco.results import write_json
+from forceloco.eval import paper
+from forceloco.eval.settings import CheckSettings
+from forceloco.results import read_json, write_json
 
 E_VEL_MAX = 0.06  # `forceloco check`: pooled tracking score over the full command ranges
 CHECK_FALLS_MAX = 0  # `forceloco check`: falls of its walking robots
 FORCE_RMSE_MAX = 3.0  # N, `forceloco check`: every ±30 N standing case
 SURVIVAL_MEAN_MIN = 0.946  # Table IV (1024 robots per case): the paper's Ours, mean of x / y / z
 SURVIVAL_CASE_MIN = 0.90  # Table IV: each of x / y / z
+CHECK = CheckSettings()
+PROTOCOL = {  # the least each measurement's settings must be for its bars to be judged
+    "check": {"robots": CHECK.robots, "seconds": CHECK.seconds},
+    "force": {"force_robots": CHECK.force_robots, "force_seconds": CHECK.force_seconds},
+    "survival": {"survival_robots": paper.SURVIVAL_ROBOTS, "seconds": 30.0},  # the paper's 30 s
+    "sweep": {"seconds": 10.0},
+}
 FILES = {  # what each figure is read from, under <folder>/acceptance/
     "check": "check.json",
     "sweep": "sweep.json",
@@ -38,6 +51,7 @@ class Target:
     bar: str
     figure: Callable[[dict], str]
     met: Callable[[dict], bool | None]
+    protocol: str | None = None  # the PROTOCOL entry its figure must be measured with
 
 
 def _minus(text: str) -> str:
@@ -96,48 +110,56 @@ TARGETS = (
         f"≤ {E_VEL_MAX:g}",
         lambda f: f"{f['check']['walking']['e_vel']:.3f}",
         lambda f: f["check"]["walking"]["e_vel"] <= E_VEL_MAX,
+        "check",
     ),
     Target(
         "falls in `forceloco check`",
         f"{CHECK_FALLS_MAX}",
         lambda f: _fall_figure(f["check"]),
         lambda f: f["check"]["walking"]["falls"] <= CHECK_FALLS_MAX,
+        "check",
     ),
     Target(
         "worst force RMSE at ±30 N",
         f"≤ {FORCE_RMSE_MAX:g} N",
         lambda f: "{1:.2f} N ({0})".format(*_worst(f["check"]["force"]["force_rmse_n"])),
         lambda f: _worst(f["check"]["force"]["force_rmse_n"])[1] <= FORCE_RMSE_MAX,
+        "force",
     ),
     Target(
         "Table IV survival, 80 N x / 60 N y / 80 N z",
         f"each ≥ {100 * SURVIVAL_CASE_MIN:g} %",
         lambda f: " / ".join(f"{100 * _survival(f)[k]:.1f}" for k in "xyz") + " %",
         lambda f: min(_survival(f)[k] for k in "xyz") >= SURVIVAL_CASE_MIN,
+        "survival",
     ),
     Target(
         "Table IV survival, mean",
         f"≥ {100 * SURVIVAL_MEAN_MIN:g} %",
         lambda f: f"{100 * _survival(f)['mean']:.1f} %",
         lambda f: _survival(f)["mean"] >= SURVIVAL_MEAN_MIN,
+        "survival",
     ),
     Target(
         "Menagerie sweep: worst force RMSE",
         f"≤ {WORST_RMSE_MAX:g} N",
         lambda f: f"{_menagerie(f)['worst_force_rmse_n']:.2f} N ({_worst_sweep_case(f['sweep'])})",
         lambda f: f["sweep"]["pass"]["worst_force_rmse"],
+        "sweep",
     ),
     Target(
         "Menagerie sweep: no-load walking bias x / y / z",
         f"≤ {WALKING_BIAS_MAX:g} N",
         lambda f: _minus(" / ".join(f"{b:+.2f}" for b in _menagerie(f)["walking_bias_n"])) + " N",
         lambda f: f["sweep"]["pass"]["walking_bias"],
+        "sweep",
     ),
     Target(
         "Menagerie sweep: falls",
         "0",
         lambda f: f"{_menagerie(f)['falls']} in {len(f['sweep']['rows'])} cases",
         lambda f: f["sweep"]["pass"]["no_falls"],
+        "sweep",
     ),
     Target(
         "spread over the run's last five checkpoints",
@@ -149,8 +171,9 @@ TARGETS = (
 
 
 def load(folder: Path) -> dict:
-    """The acceptance files of a shipped folder; the spread may be absent (None), the others
-    must exist (SystemExit naming the missing file and the script that writes it)."""
+    """The acceptance files of a shipped folder, and under "settings" what each was measured
+    with (`measured_with`); the spread may be absent (None), the others must exist (SystemExit
+    naming the missing file and the script that writes it)."""
     files = {}
     for key, name in FILES.items():
         path = folder / "acceptance" / name
@@ -160,16 +183,61 @@ def load(folder: Path) -> dict:
                 continue
             raise SystemExit(f"{path} is missing: run `bash scripts/acceptance.sh RUN {folder}` first")
         files[key] = json.loads(path.read_text())
+    (variant,) = files["survival"]["variants"]
+    part = read_json(folder / "acceptance" / "survival" / "survival" / f"{variant}.json") or {}
+    files["settings"] = measured_with(files, part.get("settings", {}))
     return files
 
 
-def assess(files: dict) -> dict:
-    """{"rows": [{"target", "bar", "figure", "met"}], "met": bars met, "bars": bars}."""
-    rows = [
-        {"target": t.label, "bar": t.bar, "figure": t.figure(files), "met": t.met(files)} for t in TARGETS
+def measured_with(files: dict, survival: dict) -> dict[str, dict]:
+    """Per PROTOCOL entry, the settings its figures were measured with: a check from before
+    check.json recorded them counts at `forceloco check`'s defaults, a survival part that
+    holds none at the summary's robot count and 30 s; and whether the actor was given the true
+    estimates (then nothing of the check is judged)."""
+    check = {**asdict(CHECK), **files["check"].get("settings", {})}
+    sweep = files["sweep"]
+    return {
+        "check": {k: check[k] for k in PROTOCOL["check"]} | {"true_estimates": check["true_estimates"]},
+        "force": {k: check[k] for k in PROTOCOL["force"]} | {"true_estimates": check["true_estimates"]},
+        "survival": {
+            "survival_robots": files["survival"]["robots"]["survival"],
+            "seconds": survival.get("seconds", 30.0),
+        },
+        "sweep": {"seconds": sweep.get("settings", {}).get("seconds", sweep.get("seconds"))},
+    }
+
+
+def short_of(protocol: str, settings: dict) -> str | None:
+    """Why figures measured with `settings` are not judged against `protocol`'s bars, or None."""
+    if settings.get("true_estimates"):
+        return "the actor was given the true estimates"
+    short = [
+        f"{k} not recorded" if settings[k] is None else f"{k} {settings[k]:g} < {least:g}"
+        for k, least in PROTOCOL[protocol].items()
+        if settings[k] is None or settings[k] < least
     ]
+    return ", ".join(short) or None
+
+
+def assess(files: dict) -> dict:
+    """{"rows": [{"target", "bar", "figure", "met"}], "met": bars met, "bars": bars judged,
+    "not_judged": bars not judged (measured short of their protocol), "settings", "source"}."""
+    rows = []
+    for t in TARGETS:
+        row = {"target": t.label, "bar": t.bar, "figure": t.figure(files), "met": t.met(files)}
+        why = short_of(t.protocol, files["settings"][t.protocol]) if t.protocol else None
+        if why:
+            row |= {"figure": f"{row['figure']} (not judged: {why})", "met": None}
+        rows.append(row)
     barred = [r["met"] for r in rows if r["met"] is not None]
-    return {"rows": rows, "met": sum(barred), "bars": len(barred), "source": files["check"].get("source")}
+    return {
+        "rows": rows,
+        "met": sum(barred),
+        "bars": len(barred),
+        "not_judged": sum(t.protocol is not None for t in TARGETS) - len(barred),
+        "settings": files["settings"],
+        "source": files["check"].get("source"),
+    }
 
 
 def table(assessed: dict[str, dict]) -> str:
@@ -182,7 +250,10 @@ def table(assessed: dict[str, dict]) -> str:
             row = assessed[name]["rows"][i]
             cells.append(f"**{row['figure']}**" if row["met"] else row["figure"])
         lines.append(f"| {target.label} | " + " | ".join(cells) + f" | {target.bar} |")
-    met = [f"{a['met']} of {a['bars']}" for a in assessed.values()]
+    met = [
+        f"{a['met']} of {a['bars']}" + (f" ({a['not_judged']} not judged)" if a["not_judged"] else "")
+        for a in assessed.values()
+    ]
     lines.append("| bars met | " + " | ".join(met) + " | |")
     return "\n".join(lines) + "\n"
 

@@ -1,6 +1,7 @@
 import builtins
 import hashlib
 import json
+from dataclasses import asdict
 
 import numpy as np
 import pytest
@@ -548,7 +549,9 @@ def test_estimator_finetune_fits_its_own_rollouts(tmp_path):
 
 def test_acceptance_table_marks_each_target_met_or_missed(tmp_path, monkeypatch):
     """scripts/acceptance_table.py on hand-made acceptance files: each bar is met or missed as
-    the figures say, an absent spread is "not measured", a missing file is named."""
+    the figures say, an absent spread is "not measured", figures measured short of their
+    protocol (fewer robots or seconds, or the true estimates) are not judged, a missing file
+    is named."""
     import importlib.util
     import sys
     from pathlib import Path
@@ -559,11 +562,16 @@ def test_acceptance_table_marks_each_target_met_or_missed(tmp_path, monkeypatch)
     monkeypatch.setitem(sys.modules, "acceptance_table", module)  # for its dataclass
     spec.loader.exec_module(module)
 
-    def shipped(name, e_vel, falls, rmse, survival, worst, bias, sweep_pass, spread):
+    def shipped(name, e_vel, falls, rmse, survival, worst, bias, sweep_pass, spread, settings=None):
+        """A folder's acceptance files; `settings`: (check's settings, survival robots, sweep s),
+        else a check.json from before it recorded them, 1024 robots and 10 s."""
+        check_settings, robots, sweep_seconds = settings or ({}, 1024, 10.0)
         acceptance = tmp_path / name / "acceptance"
         (acceptance / "survival").mkdir(parents=True)
         fall_details = [{"since_command_change_s": 0.5}] * falls
         check_data = {"walking": {"e_vel": e_vel, "falls": falls, "fall_details": fall_details}}
+        if check_settings:
+            check_data["settings"] = {**asdict(CheckSettings()), **check_settings}
         check_data["force"] = {"force_rmse_n": {"+x": 1.0, "-z": rmse}}
         (acceptance / "check.json").write_text(json.dumps(check_data))
         rows = [
@@ -572,12 +580,13 @@ def test_acceptance_table_marks_each_target_met_or_missed(tmp_path, monkeypatch)
         ]
         summary = {"worst_force_rmse_n": worst, "walking_bias_n": bias, "falls": 0}
         sweep = {"rows": rows, "summary": {"menagerie": summary}}  # pass: the sweep's own verdict
+        sweep["settings"] = {"seconds": sweep_seconds}
         sweep["pass"] = dict(zip(("worst_force_rmse", "walking_bias", "no_falls"), sweep_pass, strict=True))
         (acceptance / "sweep.json").write_text(json.dumps(sweep))
         x, y, z = survival
         rates = {"x": x, "y": y, "z": z, "mean": (x + y + z) / 3}
         (acceptance / "survival" / "summary.json").write_text(
-            json.dumps({"variants": {"ours": {"survival": rates}}})
+            json.dumps({"robots": {"survival": robots}, "variants": {"ours": {"survival": rates}}})
         )
         if spread:
             (acceptance / "spread").mkdir()
@@ -606,6 +615,24 @@ def test_acceptance_table_marks_each_target_met_or_missed(tmp_path, monkeypatch)
     lines = module.table(assessed).splitlines()
     assert lines[2] == "| `forceloco check` E_vel | **0.050** | 0.070 | ≤ 0.06 |"
     assert lines[-1] == "| bars met | 8 of 8 | 2 of 8 | |"
+
+    # measured short of the protocols: shown, not judged
+    quick = ({"robots": 8, "seconds": 5.0}, 256, 2.5)
+    short = module.assess(
+        module.load(shipped("short", 0.05, 0, 2.9, (1.0,) * 3, 3.9, [0.0] * 3, (True,) * 3, False, quick))
+    )
+    assert [r["met"] for r in short["rows"]] == [None, None, True] + [None] * 6
+    assert (short["met"], short["bars"], short["not_judged"]) == (1, 1, 7)
+    assert short["rows"][0]["figure"] == "0.050 (not judged: robots 8 < 64, seconds 5 < 30)"
+    assert short["rows"][4]["figure"] == "100.0 % (not judged: survival_robots 256 < 1024)"
+    assert short["rows"][7]["figure"].endswith("(not judged: seconds 2.5 < 10)")
+    assert module.table({"short": short}).splitlines()[-1] == "| bars met | 1 of 1 (7 not judged) | |"
+    given = ({"true_estimates": True}, 1024, 10.0)
+    told = module.assess(
+        module.load(shipped("told", 0.05, 0, 2.9, (1.0,) * 3, 3.9, [0.0] * 3, (True,) * 3, False, given))
+    )
+    assert [r["met"] for r in told["rows"][:3]] == [None] * 3 and told["bars"] == 5
+    assert told["rows"][2]["figure"].endswith("(not judged: the actor was given the true estimates)")
 
     out = ["--json", str(tmp_path / "t.json"), "--md", str(tmp_path / "t.md")]
     monkeypatch.setattr(sys, "argv", ["acceptance_table.py", str(good), str(bad), *out])

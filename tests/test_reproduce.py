@@ -121,7 +121,8 @@ def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
     assert [row["iteration"] for row in spread["rows"]] == [2, 3]
     targets = json.loads((accepted / "targets.json").read_text())["targets"]
     (targets,) = targets.values()  # the one folder, the shipped Ours
-    assert targets["bars"] == 8 and "survival mean" in targets["rows"][-1]["figure"]
+    assert "survival mean" in targets["rows"][-1]["figure"]
+    assert (targets["bars"], targets["not_judged"]) == (0, 8)  # smoke counts: shown, not judged
     # and through the deployment path: the sim-to-sim scenarios and all 18 leash trials, each
     # naming the shipped file
     ours = checkpoint.source(tmp_path / "checkpoints" / "ours")["sha256"]

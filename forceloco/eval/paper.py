@@ -7,7 +7,9 @@ TRACKING_REDUCTIONS = {  # Q2, Fig. 8: 1 − E_ours / E_base
     ("vel", "ia"): 0.151,
     ("ori", "ia"): 0.370,
 }
-SURVIVAL = {  # Table IV, fraction of 1024 robots
+SWEEP_ROBOTS = 4096  # robots per sweep condition (§IV-B)
+SURVIVAL_ROBOTS = 1024  # robots per Table IV case
+SURVIVAL = {  # Table IV, fraction of SURVIVAL_ROBOTS
     "oracle": {"x": 1.0, "y": 1.0, "z": 0.8408},
     "ours": {"x": 1.0, "y": 1.0, "z": 0.8379},
     "ia": {"x": 0.5225, "y": 0.8477, "z": 0.6904},

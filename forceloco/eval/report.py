@@ -181,8 +181,9 @@ def render(
     lines = [
         "# forceloco evaluation report",
         "",
-        f"Robots per condition: {settings['robots']} (paper: 4096); survival robots per case: "
-        f"{settings['survival_robots']} (paper: 1024); rollouts {settings['seconds']:.0f} s; "
+        f"Robots per condition: {settings['robots']} (paper: {paper.SWEEP_ROBOTS}); survival robots per "
+        f"case: {settings['survival_robots']} (paper: {paper.SURVIVAL_ROBOTS}); "
+        f"rollouts {settings['seconds']:.0f} s; "
         f"seed {settings['seed']}"
         + ("" if settings.get("friction") is None else f"; friction {settings['friction']:g} (§IV-B: 0.7)")
         + ". Simulated in MuJoCo (the paper used Isaac Gym).",
