@@ -4,8 +4,10 @@
 #   the spread of `forceloco check` and survival over the run's last five checkpoints; all on
 #   the friction cone the checkpoint trained on (its env.friction_cone). It ends with the table
 #   of the targets met (scripts/acceptance_table.py: DEST/acceptance/targets.{md,json}).
-# Each step writes its files under DEST/acceptance/ and is skipped when they exist, so a
-# rerun continues where an interrupted one stopped.
+# Each step writes its files under DEST/acceptance/ and is skipped when they exist (with a line
+# naming the file to delete to measure it again), so a rerun continues where an interrupted
+# one stopped; the targets table shows figures measured on fewer robots or seconds than the
+# defaults below as not judged.
 #
 #   bash scripts/acceptance.sh logs/ours_cpu_s7 checkpoints/ours
 set -euo pipefail
@@ -28,22 +30,24 @@ from forceloco.train.config import config_from_dict
 c = config_from_dict(json.load(open(sys.argv[1])))
 print(c.variant, c.env.friction_cone)' "$DEST/config.json")
 
-if [ ! -f "$OUT/check.json" ]; then  # check exits 1 when a bar is missed: record it, go on
+kept() { echo "kept $1 (delete it to measure again)"; }
+
+if [ -f "$OUT/check.json" ]; then kept "$OUT/check.json"; else  # check exits 1 when a bar is missed: record it, go on
   "$BIN/forceloco" check "$DEST" --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS" --friction-cone "$cone" \
     --force-robots "$FORCE_ROBOTS" --force-seconds "$FORCE_SECONDS" --json "$OUT/check.json" --no-progress |
     tee "$OUT/check.txt" || true
 fi
-if [ ! -f "$OUT/sweep.json" ]; then
+if [ -f "$OUT/sweep.json" ]; then kept "$OUT/sweep.json"; else
   "$BIN/forceloco" export --checkpoint "$DEST" --out "out/acceptance_export_$variant" > /dev/null
   "$BIN/forceloco" deploy --onnx "out/acceptance_export_$variant" --sim --sweep --seconds "$SWEEP_SECONDS" \
     --json "$OUT/sweep.json" | tee "$OUT/sweep.md"
 fi
-if [ ! -f "$OUT/survival/summary.json" ]; then  # written last
+if [ -f "$OUT/survival/summary.json" ]; then kept "$OUT/survival"; else  # summary.json: written last
   "$BIN/forceloco" evaluate --checkpoint "$variant=$DEST" --protocol survival \
     --survival-robots "$SURVIVAL_ROBOTS" --seconds "$SURVIVAL_SECONDS" --friction-cone "$cone" \
     --out "$OUT/survival" --no-progress
 fi
-if [ ! -f "$OUT/spread/spread.json" ]; then  # refused (exit 2) when $RUN lacks some of the five: say so, go on
+if [ -f "$OUT/spread/spread.json" ]; then kept "$OUT/spread"; else  # refused (exit 2) when $RUN lacks some of the five: say so, go on
   rc=0
   "$BIN/python" scripts/checkpoint_spread.py "$RUN" "$OUT/spread" --last 5 --survival-robots "$SPREAD_ROBOTS" \
     --survival-seconds "$SURVIVAL_SECONDS" --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS" \

@@ -44,6 +44,10 @@ def test_a_record_is_kept_for_the_same_checkpoint_and_settings_and_made_again_ot
     assert "was made with another checkpoint: measuring it again" in capsys.readouterr().err
     assert records.measured(path, other_file, {**SETTINGS, "robots": 8}, measure)["part"]["call"] == 4
     assert "was made with other settings: measuring it again" in capsys.readouterr().err
+    unknown = {**SOURCE, "sha256": None}  # an export whose layout.json names no digest
+    records.measured(path, unknown, SETTINGS, measure)
+    assert records.measured(path, unknown, SETTINGS, measure)["part"]["call"] == 6
+    assert "without a SHA-256" in capsys.readouterr().err
 
 
 def test_a_setting_the_record_lacks_counts_at_its_default(tmp_path):

@@ -32,7 +32,9 @@ def reusable(
     saved = read_json(path)
     if not isinstance(saved, dict):
         return None
-    if (saved.get("source") or {}).get("sha256") != source["sha256"]:
+    if not source.get("sha256"):
+        why = "cannot be matched to a checkpoint without a SHA-256 (an export from before they recorded it)"
+    elif (saved.get("source") or {}).get("sha256") != source["sha256"]:
         why = "was made with another checkpoint"
     elif {k: v for k, v in (defaults or {}).items() if k in settings} | saved.get("settings", {}) != settings:
         why = "was made with other settings"
