@@ -12,7 +12,7 @@ import pytest
 from forceloco import cli
 from forceloco.eval import metrics, protocols
 from forceloco.eval.controller import Controller
-from forceloco.eval.evaluate import ORDER, _budget, evaluate, parse_checkpoints
+from forceloco.eval.evaluate import ORDER, _budget, comparison_summary, evaluate, parse_checkpoints
 from forceloco.hardware import machine
 from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
@@ -351,3 +351,10 @@ def test_down_is_a_low_base_for_over_a_second_restarted_by_a_termination():
     assert down.tolist() == [False, True, False, True]
     assert first[1] == 10 + limit  # the 51st low step in a row
     assert first[3] == 30 + limit + 1  # counted again from the step after the fall at 30
+
+
+def test_the_summary_names_no_survival_count_where_survival_was_not_run():
+    tracking = {"summary": {"ours": {"e_vel": 0.06, "e_ori": 0.02}}}
+    summary = comparison_summary({"tracking": tracking}, {"ours": 10}, protocols.Settings(robots=64))
+    assert summary["robots"] == {"sweep": 64, "survival": None}
+    assert summary["variants"] == {"ours": {"samples": 10, "E_vel": 0.06, "E_ori": 0.02}}

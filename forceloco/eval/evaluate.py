@@ -169,7 +169,8 @@ def write_outputs(
 
 def comparison_summary(results: dict, samples: dict[str, int], settings: protocols.Settings) -> dict:
     """The headline figures per variant (survival as fractions 0–1, pooled E_vel and E_ori of
-    the Q2 sweep, training samples) and Ours' relative reductions against DR and IA."""
+    the Q2 sweep, training samples) and Ours' relative reductions against DR and IA; the robot
+    counts per sweep condition and per survival case (None where survival was not run)."""
     variants: dict[str, dict] = {}
     for method, trained in samples.items():
         entry: dict = {"samples": trained}
@@ -189,7 +190,10 @@ def comparison_summary(results: dict, samples: dict[str, int], settings: protoco
         if f"reduction_vel_vs_{base}" in ours:
             reductions[f"vs_{base}"] = {f"E_{m}": ours[f"reduction_{m}_vs_{base}"] for m in ("vel", "ori")}
     return {
-        "robots": {"sweep": settings.robots, "survival": settings.survival_robots},
+        "robots": {
+            "sweep": settings.robots,
+            "survival": settings.survival_robots if "survival" in results else None,
+        },
         "variants": variants,
         "reductions": reductions,
     }
