@@ -17,9 +17,10 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from forceloco.deploy import force_sweep
 from forceloco.deploy.force_sweep import WALKING_BIAS_MAX, WORST_RMSE_MAX  # the sweep's own bars
 from forceloco.eval import paper
-from forceloco.eval.settings import CheckSettings
+from forceloco.eval.settings import CheckSettings, Settings
 from forceloco.results import read_json, write_json
 
 E_VEL_MAX = 0.06  # `forceloco check`: pooled tracking score over the full command ranges
@@ -28,11 +29,12 @@ FORCE_RMSE_MAX = 3.0  # N, `forceloco check`: every ±30 N standing case
 SURVIVAL_MEAN_MIN = 0.946  # Table IV (1024 robots per case): the paper's Ours, mean of x / y / z
 SURVIVAL_CASE_MIN = 0.90  # Table IV: each of x / y / z
 CHECK = CheckSettings()
+EVALUATION = Settings()  # its rollouts: the paper's 30 s
 PROTOCOL = {  # the least each measurement's settings must be for its bars to be judged
     "check": {"robots": CHECK.robots, "seconds": CHECK.seconds},
     "force": {"force_robots": CHECK.force_robots, "force_seconds": CHECK.force_seconds},
-    "survival": {"survival_robots": paper.SURVIVAL_ROBOTS, "seconds": 30.0},  # the paper's 30 s
-    "sweep": {"seconds": 10.0},
+    "survival": {"survival_robots": paper.SURVIVAL_ROBOTS, "seconds": EVALUATION.seconds},
+    "sweep": {"seconds": force_sweep.SECONDS},
 }
 FILES = {  # what each figure is read from, under <folder>/acceptance/
     "check": "check.json",
@@ -192,8 +194,8 @@ def load(folder: Path) -> dict:
 def measured_with(files: dict, survival: dict) -> dict[str, dict]:
     """Per PROTOCOL entry, the settings its figures were measured with: a check from before
     check.json recorded them counts at `forceloco check`'s defaults, a survival part that
-    holds none at the summary's robot count and 30 s; and whether the actor was given the true
-    estimates (then nothing of the check is judged)."""
+    holds none at the summary's robot count and the evaluation's default length; and whether
+    the actor was given the true estimates (then nothing of the check is judged)."""
     check = {**asdict(CHECK), **files["check"].get("settings", {})}
     sweep = files["sweep"]
     return {
@@ -201,7 +203,7 @@ def measured_with(files: dict, survival: dict) -> dict[str, dict]:
         "force": {k: check[k] for k in PROTOCOL["force"]} | {"true_estimates": check["true_estimates"]},
         "survival": {
             "survival_robots": files["survival"]["robots"]["survival"],
-            "seconds": survival.get("seconds", 30.0),
+            "seconds": survival.get("seconds", EVALUATION.seconds),
         },
         "sweep": {"seconds": sweep.get("settings", {}).get("seconds", sweep.get("seconds"))},
     }

@@ -60,8 +60,9 @@ def main() -> None:
         done = len(rows) == len(TRIALS)
         report = {"source": runtime.source, "settings": settings, "complete": done, "trials": rows}
         write_json(args.out / "summary.json", report)  # partial results kept
-    (args.out / "summary.md").write_text(table(rows) + "\n")
-    print(table(rows))
+    text = table(rows)
+    (args.out / "summary.md").write_text(text + "\n")
+    print(text)
 
 
 def table(rows: list[dict]) -> str:

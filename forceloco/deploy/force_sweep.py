@@ -16,6 +16,7 @@ MAGNITUDES = (10.0, 30.0, 50.0)  # N
 MOTIONS = {"standing": (0.0, 0.0, 0.0), "walking": (1.0, 0.0, 0.0)}  # command v_x, v_y, ω_z
 WORST_RMSE_MAX = 4.0  # N, Menagerie physics, every case
 WALKING_BIAS_MAX = 1.5  # N per base axis, Menagerie physics, walking with no force
+SECONDS = 10.0  # each case, s (the default; the acceptance's bars are judged on this or longer)
 
 
 def cases() -> list[tuple[str, str, np.ndarray]]:
@@ -32,7 +33,7 @@ def cases() -> list[tuple[str, str, np.ndarray]]:
     return out
 
 
-def sweep(runtime: Runtime, seconds: float = 10.0, progress: bool = True) -> dict:
+def sweep(runtime: Runtime, seconds: float = SECONDS, progress: bool = True) -> dict:
     """Every case in both physics: per-case summaries, and per physics the worst force RMSE,
     the no-load walking bias per axis, the falls, and whether Menagerie meets the bars."""
     rows = []
