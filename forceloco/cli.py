@@ -18,11 +18,20 @@ from forceloco.results import write_json
 CHECK_DEFAULTS, EVAL_DEFAULTS = CheckSettings(), Settings()  # tyro reads the defaults
 
 
+def _json_output(json: Path | None, resume: bool) -> None:
+    """Refuse a --json whose folder is missing (before any measuring) and --resume without it."""
+    if json is not None and not json.parent.is_dir():
+        raise MissingFileError(f"--json {json}: folder {json.parent} does not exist")
+    if resume and json is None:
+        raise UsageError("--resume keeps the result written to --json; give --json FILE")
+
+
 def check(
     checkpoint: Annotated[Path, tyro.conf.arg(help="checkpoint file or run/checkpoint folder")],
     /,
     settings: Annotated[CheckSettings, tyro.conf.arg(name="")] = CHECK_DEFAULTS,
     json: Path | None = None,
+    resume: bool = False,
     progress: bool = True,
 ) -> None:
     """Does a checkpoint walk (E_vel ≤ 0.2, no falls) and estimate force (RMSE ≤ 5 N at ±30 N)?
@@ -30,13 +39,14 @@ def check(
 
     Args:
         json: also write the figures here.
+        resume: keep the --json result where it was measured on the same checkpoint file with
+            the same settings, instead of measuring it again.
         progress: show progress bars (on a terminal only).
     """
     from forceloco.eval.check import check as run
 
-    if json is not None and not json.parent.is_dir():
-        raise MissingFileError(f"--json {json}: folder {json.parent} does not exist")
-    result = run(checkpoint, settings, json_path=json, progress=progress)
+    _json_output(json, resume)
+    result = run(checkpoint, settings, json_path=json, progress=progress, resume=resume)
     if not all(result["pass"].values()):
         raise SystemExit(1)  # a failed check fails the command, so scripts and CI can gate on it
 
@@ -195,10 +205,7 @@ def deploy(
     runtime = Runtime.load(onnx)
     if payload < 0:
         raise UsageError(f"--payload is a mass in kg and must be ≥ 0, got {payload}")
-    if json is not None and not json.parent.is_dir():
-        raise MissingFileError(f"--json {json}: folder {json.parent} does not exist")
-    if resume and json is None:
-        raise UsageError("--resume keeps the result written to --json; give --json FILE")
+    _json_output(json, resume)
     if sim:
         from forceloco.deploy.sim_to_sim import scenario, simulated, simulated_table
         from forceloco.eval.records import reusable

@@ -4,10 +4,10 @@
 #   the spread of `forceloco check` and survival over the run's last five checkpoints; all on
 #   the friction cone the checkpoint trained on (its env.friction_cone). It ends with the table
 #   of the targets met (scripts/acceptance_table.py: DEST/acceptance/targets.{md,json}).
-# Each step writes its files under DEST/acceptance/ and is skipped when they exist (with a line
-# naming the file to delete to measure it again), so a rerun continues where an interrupted
-# one stopped; the targets table shows figures measured on fewer robots or seconds than the
-# defaults below as not judged.
+# Each step writes its files under DEST/acceptance/ and a rerun keeps those measured on the same
+# checkpoint file (SHA-256) with the same settings ("kept …"), measuring the rest, so it goes on
+# where an interrupted one stopped; the targets table shows figures measured on fewer robots or
+# seconds than the defaults below as not judged.
 #
 #   bash scripts/acceptance.sh logs/ours_cpu_s7 checkpoints/ours
 set -euo pipefail
@@ -30,30 +30,25 @@ from forceloco.train.config import config_from_dict
 c = config_from_dict(json.load(open(sys.argv[1])))
 print(c.variant, c.env.friction_cone)' "$DEST/config.json")
 
-kept() { echo "kept $1 (delete it to measure again)"; }
-
-if [ -f "$OUT/check.json" ]; then kept "$OUT/check.json"; else  # check exits 1 when a bar is missed: record it, go on
-  "$BIN/forceloco" check "$DEST" --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS" --friction-cone "$cone" \
-    --force-robots "$FORCE_ROBOTS" --force-seconds "$FORCE_SECONDS" --json "$OUT/check.json" --no-progress |
-    tee "$OUT/check.txt" || true
+# check exits 1 when a bar is missed: record it, go on
+"$BIN/forceloco" check "$DEST" --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS" --friction-cone "$cone" \
+  --force-robots "$FORCE_ROBOTS" --force-seconds "$FORCE_SECONDS" --json "$OUT/check.json" --resume --no-progress |
+  tee "$OUT/check.txt" || true
+"$BIN/forceloco" export --checkpoint "$DEST" --out "out/acceptance_export_$variant" > /dev/null
+"$BIN/forceloco" deploy --onnx "out/acceptance_export_$variant" --sim --sweep --seconds "$SWEEP_SECONDS" \
+  --json "$OUT/sweep.json" --resume | tee "$OUT/sweep.md"
+"$BIN/forceloco" evaluate --checkpoint "$variant=$DEST" --protocol survival \
+  --survival-robots "$SURVIVAL_ROBOTS" --seconds "$SURVIVAL_SECONDS" --friction-cone "$cone" \
+  --out "$OUT/survival" --resume --no-progress
+rc=0  # refused (exit 2) when $RUN lacks some of the five: say so, go on
+"$BIN/python" scripts/checkpoint_spread.py "$RUN" "$OUT/spread" --last 5 --survival-robots "$SPREAD_ROBOTS" \
+  --survival-seconds "$SURVIVAL_SECONDS" --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS" \
+  --force-robots "$FORCE_ROBOTS" --force-seconds "$FORCE_SECONDS" --friction-cone "$cone" || rc=$?
+if [ "$rc" -eq 2 ] && [ -f "$OUT/spread/spread.json" ]; then
+  echo "kept $OUT/spread/spread.json: $RUN does not hold the last five checkpoints to compare it with" >&2
+elif [ "$rc" -eq 2 ]; then
+  echo "the spread is not measured: rerun this script where $RUN holds its last five checkpoints" >&2
 fi
-if [ -f "$OUT/sweep.json" ]; then kept "$OUT/sweep.json"; else
-  "$BIN/forceloco" export --checkpoint "$DEST" --out "out/acceptance_export_$variant" > /dev/null
-  "$BIN/forceloco" deploy --onnx "out/acceptance_export_$variant" --sim --sweep --seconds "$SWEEP_SECONDS" \
-    --json "$OUT/sweep.json" | tee "$OUT/sweep.md"
-fi
-if [ -f "$OUT/survival/summary.json" ]; then kept "$OUT/survival"; else  # summary.json: written last
-  "$BIN/forceloco" evaluate --checkpoint "$variant=$DEST" --protocol survival \
-    --survival-robots "$SURVIVAL_ROBOTS" --seconds "$SURVIVAL_SECONDS" --friction-cone "$cone" \
-    --out "$OUT/survival" --no-progress
-fi
-if [ -f "$OUT/spread/spread.json" ]; then kept "$OUT/spread"; else  # refused (exit 2) when $RUN lacks some of the five: say so, go on
-  rc=0
-  "$BIN/python" scripts/checkpoint_spread.py "$RUN" "$OUT/spread" --last 5 --survival-robots "$SPREAD_ROBOTS" \
-    --survival-seconds "$SURVIVAL_SECONDS" --robots "$CHECK_ROBOTS" --seconds "$CHECK_SECONDS" \
-    --force-robots "$FORCE_ROBOTS" --force-seconds "$FORCE_SECONDS" --friction-cone "$cone" || rc=$?
-  [ "$rc" -ne 2 ] || echo "the spread is not measured: rerun this script where $RUN holds its last five checkpoints" >&2
-  [ "$rc" -eq 0 ] || [ "$rc" -eq 2 ] || exit "$rc"
-fi
+[ "$rc" -eq 0 ] || [ "$rc" -eq 2 ] || exit "$rc"
 "$BIN/python" scripts/acceptance_table.py "$DEST" --json "$OUT/targets.json" --md "$OUT/targets.md"
 echo "wrote $OUT"

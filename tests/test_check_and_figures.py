@@ -309,6 +309,46 @@ def test_check_exits_1_when_a_check_fails_and_validates_json_first(smoke_run, tm
     assert bad_path.value.code == 2
 
 
+def test_check_resume_keeps_the_record_of_the_same_checkpoint_and_settings(
+    smoke_run, tmp_path, monkeypatch, capsys
+):
+    """check --resume reprints the --json record measured on the same checkpoint file with the
+    same settings (and still exits 1 on its failed bars); other settings are measured again.
+    A record from before records held their settings counts as the defaults on its cone."""
+    import dataclasses
+
+    out = tmp_path / "check.json"
+    args = ["check", str(smoke_run), "--robots", "1", "--seconds", "0.5", "--force-robots", "1"]
+    args += ["--force-seconds", "2.5", "--json", str(out), "--resume"]
+    with pytest.raises(SystemExit):
+        cli.main(args)
+    first = json.loads(out.read_text())
+    assert first["settings"]["friction_cone"] == first["friction_cone"]  # resolved, as run
+    capsys.readouterr()
+
+    def measured_again(*args, **kwargs):
+        raise AssertionError("measured again")
+
+    monkeypatch.setattr(check, "walking", measured_again)
+    with pytest.raises(SystemExit) as kept:
+        cli.main(args)
+    printed = capsys.readouterr()
+    assert kept.value.code == 1 and f"{out}: kept" in printed.err
+    assert f"E_vel {first['walking']['e_vel']:.3f}" in printed.out and json.loads(out.read_text()) == first
+    with pytest.raises(AssertionError, match="measured again"):
+        cli.main([*args[:3], "2", *args[4:]])  # two robots
+    with pytest.raises(SystemExit) as no_json:
+        cli.main(["check", str(smoke_run), "--resume"])
+    assert no_json.value.code == 2
+
+    source, cone = first["source"], first["friction_cone"]
+    out.write_text(json.dumps({k: v for k, v in first.items() if k != "settings"}))
+    as_defaults = dataclasses.replace(check.DEFAULTS, friction_cone=cone)
+    assert check.kept(out, source, as_defaults) is not None
+    other_cone = {"pyramidal": "elliptic", "elliptic": "pyramidal"}[cone]
+    assert check.kept(out, source, dataclasses.replace(as_defaults, friction_cone=other_cone)) is None
+
+
 def test_checkpoint_spread_tables_a_run_without_a_force_estimate(tmp_path):
     """scripts/checkpoint_spread.py over a DR run's checkpoints: DR has no force RMSE ("–")."""
     import subprocess

@@ -146,7 +146,7 @@ def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
     (tmp_path / "checkpoints" / "dr" / "model.pt").unlink()
     leash = results / "leash_guidance" / "summary.json"
     leash.write_text(json.dumps({**made["leash"], "complete": False, "trials": made["leash"]["trials"][:-1]}))
-    made_at = stamps(results)
+    made_at, accepted_at = stamps(results), stamps(accepted)
     second = reproduce(tmp_path)
     assert second.returncode == 0, second.stderr[-3000:]
     for variant in ("ours", "ia", "oracle"):
@@ -157,6 +157,13 @@ def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
     assert resumed["complete"] and resumed["trials"][:-1] == made["leash"]["trials"][:-1]
     assert len(resumed["trials"]) == 18
     assert {p for p, t in stamps(results).items() if made_at[p] != t} == {str(leash)}  # the rest kept
+    # Ours was not shipped again: its acceptance measurements are kept (the tables made again)
+    measurements = {p for p in accepted_at if Path(p).parent.name in ("survival", "rows", "acceptance")}
+    measurements -= {str(accepted / "survival" / n) for n in ("summary.json", "metrics.json")}
+    measurements -= {str(accepted / "targets.json")}
+    assert len(measurements) == 5  # check, sweep, survival's part, the spread's two rows
+    assert {p for p in measurements if stamps(accepted)[p] != accepted_at[p]} == set()
+    assert f"{accepted}/check.json: kept" in second.stderr and f"{accepted}/sweep.json: kept" in second.stderr
     assert checkpoint.load(tmp_path / "checkpoints" / "dr" / "model.pt")["iteration"] == 3
 
     # A shipped checkpoint of an earlier recipe is not the final one: its run is shipped again.

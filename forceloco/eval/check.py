@@ -8,7 +8,7 @@ a sustained ±30 N force along each base axis; componentwise RMSE of the estimat
 
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
@@ -17,8 +17,9 @@ import forceloco
 from forceloco.env import layout
 from forceloco.eval import metrics, rollout
 from forceloco.eval.controller import Controller
+from forceloco.eval.records import reusable
 from forceloco.eval.settings import SETTLE_S, CheckSettings, friction_cone
-from forceloco.results import write_json
+from forceloco.results import read_json, write_json
 from forceloco.train import checkpoint
 
 WALK_E_VEL_MAX = 0.2
@@ -108,26 +109,53 @@ def force(
 
 
 def check(
-    path: Path, s: CheckSettings = DEFAULTS, json_path: Path | None = None, progress: bool = True
+    path: Path,
+    s: CheckSettings = DEFAULTS,
+    json_path: Path | None = None,
+    progress: bool = True,
+    resume: bool = False,
 ) -> dict:
     """Print and return the walking and force-estimation figures of a checkpoint (see
-    CheckSettings for the diagnostics `true_estimates` and `friction`)."""
-    true_estimates, friction, robots, seconds = s.true_estimates, s.friction, s.robots, s.seconds
-    controller = Controller.load(path, true_estimates=layout.TARGETS.names if true_estimates else ())
+    CheckSettings for the diagnostics `true_estimates` and `friction`); with `resume`, the
+    record at `json_path` where it was measured on the same checkpoint file with the same
+    settings (its friction cone resolved) instead of measuring again."""
+    controller = Controller.load(path, true_estimates=layout.TARGETS.names if s.true_estimates else ())
     cone = friction_cone(s.friction_cone, {controller.variant: controller.friction_cone})
-    physics = {"backend": s.backend, "device": s.device, "friction_cone": cone}
-    walk = walking(controller, robots, seconds, s.seed, friction, progress, physics)
+    settings, source = replace(s, friction_cone=cone), checkpoint.source(path)
+    result = kept(json_path, source, settings) if resume and json_path is not None else None
+    if result is None:
+        result = measure(controller, settings, source, progress)
+        if json_path is not None:
+            write_json(json_path, result)
+    print_check(result, controller, settings)
+    return result
+
+
+def kept(path: Path, source: dict, settings: CheckSettings) -> dict | None:
+    """The check record at `path` if `records.reusable`; one from before records held their
+    settings was made with the defaults on the cone it names."""
+    saved = read_json(path)
+    recorded_cone = saved.get("friction_cone") if isinstance(saved, dict) else None
+    defaults = asdict(replace(DEFAULTS, friction_cone=recorded_cone))
+    return reusable(path, source, asdict(settings), defaults)
+
+
+def measure(controller: Controller, s: CheckSettings, source: dict, progress: bool) -> dict:
+    """The check's record: walking and force figures, the bars passed, and what made them
+    (`s` with its friction cone resolved)."""
+    physics = {"backend": s.backend, "device": s.device, "friction_cone": s.friction_cone}
+    walk = walking(controller, s.robots, s.seconds, s.seed, s.friction, progress, physics)
     est = force(controller, s.force_robots, s.force_seconds, s.seed, progress, physics)
     rmse = est["force_rmse_n"]
     worst = max(rmse.values()) if rmse else None
-    result = {
+    return {
         "checkpoint": controller.source,
-        "source": checkpoint.source(path),
+        "source": source,
         "variant": controller.variant,
-        "settings": asdict(s),  # robots, lengths and seed of both tests, as run
-        "true_estimates": true_estimates,
-        "walking_friction": friction,
-        "friction_cone": cone,
+        "settings": asdict(s),  # robots, lengths, seed and cone of both tests, as run
+        "true_estimates": s.true_estimates,
+        "walking_friction": s.friction,
+        "friction_cone": s.friction_cone,
         "walking": walk,
         "force": est,
         "pass": {
@@ -135,16 +163,24 @@ def check(
             "estimates_force": worst is not None and worst <= FORCE_RMSE_MAX,
         },
     }
-    given = ", actor given the simulator's v and ξ" if true_estimates else ""
-    trained = "" if cone != controller.friction_cone else ", as trained"
-    print(f"checkpoint {controller.source} ({controller.variant}{given}, {cone} friction cone{trained})")
+
+
+def print_check(result: dict, controller: Controller, s: CheckSettings) -> None:
+    """The check's figures and bars (measured with `s`), a few lines."""
+    walk, est = result["walking"], result["force"]
+    rmse = est["force_rmse_n"]
+    given = ", actor given the simulator's v and ξ" if s.true_estimates else ""
+    cone = f"{s.friction_cone} friction cone" + (
+        ", as trained" if s.friction_cone == controller.friction_cone else ""
+    )
+    print(f"checkpoint {controller.source} ({controller.variant}{given}, {cone})")
     print(
-        f"  walking ({robots} robots, {seconds:.0f} s, full command ranges"
-        f"{'' if friction is None else f', friction {friction:g}'}): "
+        f"  walking ({s.robots} robots, {s.seconds:.0f} s, full command ranges"
+        f"{'' if s.friction is None else f', friction {s.friction:g}'}): "
         f"E_vel {walk['e_vel']:.3f} (standing still: {walk['e_vel_standing_still']:.3f}; "
         f"bar ≤ {WALK_E_VEL_MAX}), falls {walk['falls']}, down but not fallen {walk['down']}"
     )
-    for f in walk["fall_details"]:
+    for f in walk.get("fall_details", []):  # not in records from before they held them
         print(
             f"    fall: robot {f['robot']} at {f['time_s']:.2f} s, {f['since_command_change_s']:.2f} s after "
             f"its command changed from {f['command_before']} to {f['command_after']}"
@@ -153,11 +189,8 @@ def check(
         cells = ", ".join(f"{k} {v:.2f}" for k, v in rmse.items())
         print(
             f"  force RMSE after {SETTLE_S:.0f} s at ±{FORCE_N:.0f} N (N): {cells}; "
-            f"worst {worst:.2f} (bar ≤ {FORCE_RMSE_MAX})"
+            f"worst {max(rmse.values()):.2f} (bar ≤ {FORCE_RMSE_MAX})"
         )
     else:
         print(f"  force: {est['note']}")
     print(f"  pass: walks {result['pass']['walks']}, estimates force {result['pass']['estimates_force']}")
-    if json_path is not None:
-        write_json(json_path, result)
-    return result
