@@ -62,6 +62,15 @@ def test_a_setting_the_record_lacks_counts_at_its_default(tmp_path):
     assert records.reusable(path, SOURCE, pyramidal, defaults)["part"]["call"] == 1
     assert records.reusable(path, SOURCE, pyramidal) is None  # no default: another setting
 
+    saved["cone"] = "pyramidal"  # the record names its default, e.g. at its top level
+    path.write_text(json.dumps(saved))
+
+    def from_record(record: dict) -> dict:
+        return {"friction_cone": record["cone"]}
+
+    assert records.reusable(path, SOURCE, pyramidal, from_record)["part"]["call"] == 1
+    assert records.reusable(path, SOURCE, SETTINGS, from_record) is None
+
 
 def test_a_record_lacking_an_entry_or_cut_off_is_measured_again(tmp_path, capsys):
     path, measure = tmp_path / "ours.json", Counter()

@@ -19,7 +19,7 @@ from forceloco.eval import metrics, rollout
 from forceloco.eval.controller import Controller
 from forceloco.eval.records import reusable
 from forceloco.eval.settings import SETTLE_S, CheckSettings, friction_cone
-from forceloco.results import read_json, write_json
+from forceloco.results import write_json
 from forceloco.train import checkpoint
 
 WALK_E_VEL_MAX = 0.2
@@ -134,10 +134,12 @@ def check(
 def kept(path: Path, source: dict, settings: CheckSettings) -> dict | None:
     """The check record at `path` if `records.reusable`; one from before records held their
     settings was made with the defaults on the cone it names."""
-    saved = read_json(path)
-    recorded_cone = saved.get("friction_cone") if isinstance(saved, dict) else None
-    defaults = asdict(replace(DEFAULTS, friction_cone=recorded_cone))
-    return reusable(path, source, asdict(settings), defaults)
+    return reusable(
+        path,
+        source,
+        asdict(settings),
+        lambda saved: asdict(replace(DEFAULTS, friction_cone=saved.get("friction_cone"))),
+    )
 
 
 def measure(controller: Controller, s: CheckSettings, source: dict, progress: bool) -> dict:

@@ -22,16 +22,19 @@ def reusable(
     path: Path,
     source: dict,
     settings: dict,
-    defaults: dict | None = None,
+    defaults: dict | Callable[[dict], dict] | None = None,
     lacks: Callable[[Any], list[str]] | None = None,
 ) -> dict | None:
     """The record at `path` if it was measured on the same checkpoint file (`source`'s SHA-256)
     with the same `settings` and `lacks(its part)` names nothing, else None (with a line
     saying why it is measured again). A setting the record does not hold, because the code
-    that made it had not got it yet, counts at its value in `defaults`."""
+    that made it had not got it yet, counts at its value in `defaults` (or in `defaults(record)`,
+    where the defaults depend on what the record says)."""
     saved = read_json(path)
     if not isinstance(saved, dict):
         return None
+    if callable(defaults):
+        defaults = defaults(saved)
     if not source.get("sha256"):
         why = "cannot be matched to a checkpoint without a SHA-256 (an export from before they recorded it)"
     elif (saved.get("source") or {}).get("sha256") != source["sha256"]:
@@ -53,7 +56,7 @@ def measured(
     settings: dict,
     measure: Callable[[], Any],
     resume: bool = True,
-    defaults: dict | None = None,
+    defaults: dict | Callable[[dict], dict] | None = None,
     lacks: Callable[[Any], list[str]] | None = None,
 ) -> dict:
     """The record at `path` where it is `reusable` (and `resume`), else `measure()`'s result
