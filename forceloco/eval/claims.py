@@ -61,15 +61,35 @@ def _robot_by_robot(mine: list[float], theirs: list[float], better) -> tuple[int
     return sum(better(a, b) for a, b in pairs), sum(better(b, a) for a, b in pairs)
 
 
-def _survived(rates: dict, case: str, robots: int) -> np.ndarray:
+def survived(rates: dict, case: str, robots: int) -> np.ndarray:
     """One method's per-robot survival (R,) in `case`, or the three cases' robots for 'mean'."""
     cases = ("x", "y", "z") if case == "mean" else (case,)
     return np.concatenate([metrics.unpack_outcomes(rates["survived"][c], robots) for c in cases])
 
 
-def _condition_scores(rows: list[dict], method: str, metric: str) -> dict[str, float]:
+def condition_scores(rows: list[dict], method: str, metric: str) -> dict[str, float]:
     """One method's score per condition, from a joined result's rows."""
     return {r["condition"]: r["value"] for r in rows if r["method"] == method and r["metric"] == metric}
+
+
+def tracking_test(mine: dict[str, float], theirs: dict[str, float], ahead: bool) -> tuple:
+    """Ours' per-condition scores against another method's (lower is better), given whether
+    the pooled score puts Ours `ahead`: (conditions lower, higher, compared, verdict, p)."""
+    pairs = [(mine[c], theirs[c]) for c in mine if c in theirs]
+    wins, losses = sum(a < b for a, b in pairs), sum(a > b for a, b in pairs)
+    verdict, p = _sign_verdict(wins, losses, ahead)
+    return wins, losses, len(pairs), verdict, p
+
+
+def survival_test(mine: np.ndarray, theirs: np.ndarray, other: str) -> tuple[int, int, str, float]:
+    """Ours' per-robot survival against `other`'s on the same robots (exact McNemar: the sign
+    test over the robots that survive with one only): (only Ours, only the other, verdict, p).
+    Against Oracle, Ours holds unless clearly behind."""
+    wins, losses = metrics.discordant(mine, theirs)
+    verdict, p = _sign_verdict(wins, losses, wins > losses)
+    if other == "oracle":
+        verdict = HOLDS if verdict != REVERSED else ORACLE_AHEAD
+    return wins, losses, verdict, p
 
 
 def _tracking(result: dict) -> list[dict]:
@@ -82,24 +102,22 @@ def _tracking(result: dict) -> list[dict]:
         for metric, score in (("vel", "tracking"), ("ori", "orientation")):
             ours, other = summary["ours"][f"e_{metric}"], summary[base][f"e_{metric}"]
             reduction = summary["ours"][f"reduction_{metric}_vs_{base}"]  # the protocol's own
-            mine, theirs = (_condition_scores(rows, method, f"d_{metric}") for method in ("ours", base))
-            pairs = [(mine[c], theirs[c]) for c in mine if c in theirs]
-            wins, losses = sum(a < b for a, b in pairs), sum(a > b for a, b in pairs)
-            verdict, p = _sign_verdict(wins, losses, reduction > 0)
+            mine, theirs = (condition_scores(rows, method, f"d_{metric}") for method in ("ours", base))
+            wins, _, conditions, verdict, p = tracking_test(mine, theirs, reduction > 0)
             out.append(
                 _claim(
                     f"Ours has a lower pooled {score} score E_{metric} than {base.upper()} (Fig. 8)",
                     f"{100 * paper.TRACKING_REDUCTIONS[(metric, base)]:.1f} % lower",
                     f"{100 * abs(reduction):.1f} % {'lower' if reduction >= 0 else 'higher'} "
                     f"({ours:.4f} vs {other:.4f}); lower in {wins} of "
-                    f"{len(pairs)} force conditions (p = {p:.2g})",
+                    f"{conditions} force conditions (p = {p:.2g})",
                     verdict,
                 )
             )
     return out
 
 
-def _paper_rate(method: str, case: str) -> float:
+def paper_rate(method: str, case: str) -> float:
     """Table IV's survival of `method` in case x, y, z or their mean."""
     rates = paper.SURVIVAL[method]
     return float(np.mean(list(rates.values()))) if case == "mean" else rates[case]
@@ -113,17 +131,15 @@ def _survival(summary: dict, robots: int) -> list[dict]:
         if other not in summary:
             continue
         for case in ("mean",) if other == "oracle" else ("x", "y", "z", "mean"):
-            mine, theirs = (_survived(summary[m], case, robots) for m in ("ours", other))
+            mine, theirs = (survived(summary[m], case, robots) for m in ("ours", other))
             k_ours, k_other, n = int(mine.sum()), int(theirs.sum()), mine.size
-            wins, losses = metrics.discordant(mine, theirs)  # exact McNemar: sign test over them
-            verdict, p = _sign_verdict(wins, losses, wins > losses)
+            wins, losses, verdict, p = survival_test(mine, theirs, other)
             where = "mean over the three cases" if case == "mean" else f"the {case} case"
             if other == "oracle":
                 claim = f"Ours' survival is close to Oracle's, {where} (Table IV)"
-                verdict = HOLDS if verdict != REVERSED else ORACLE_AHEAD
             else:
                 claim = f"Ours survives more often than {other.upper()}, {where} (Table IV)"
-            ref = _paper_rate("ours", case) - _paper_rate(other, case)
+            ref = paper_rate("ours", case) - paper_rate(other, case)
             only = f"{wins} vs {losses} survive with one only"
             gap = 100 * (k_ours - k_other) / n
             this_run = f"{gap:+.1f} pp ({k_ours} vs {k_other} of {n}; {only}; p = {p:.2g})"
