@@ -4,8 +4,9 @@
 # metrics.csv and sessions.csv) from $LOGS into $STATE, to be committed; `restore` puts them
 # back into $LOGS where the run folder there is missing or older, so that
 # `scripts/reproduce.sh` resumes it bit for bit. A run that is finished and shipped to
-# $CKPTS/<variant>/ (the shipped config.json is the run's) needs neither: `save` skips it and
-# removes its folder from $STATE; a finished pilot beside another shipped checkpoint is kept.
+# $CKPTS/<variant>/ (by reproduce.sh) or to $RUNS/<run>/final/ (by seeds.sh), the shipped
+# config.json being the run's, needs neither: `save` skips it and removes its folder from
+# $STATE; a finished pilot beside another shipped checkpoint is kept.
 # `save RUN...` saves only the named run folders of $LOGS (e.g. a pilot, not a benchmark's run).
 #   bash scripts/campaign_state.sh save [RUN...] | restore
 set -euo pipefail
@@ -13,6 +14,7 @@ cd "$(dirname "$0")/.."
 LOGS=${LOGS:-logs}
 STATE=${STATE:-runs/campaign}
 CKPTS=${CKPTS:-checkpoints}
+RUNS=${RUNS:-runs}
 BIN=${BIN:-.venv/bin}
 
 newest() {  # the highest-numbered model_<iter>.pt[.gz] in folder $1, or nothing
@@ -23,15 +25,22 @@ newest() {  # the highest-numbered model_<iter>.pt[.gz] in folder $1, or nothing
 
 iteration() { basename "$1" | sed -E 's/model_([0-9]+)\.pt.*/\1/'; }
 
-variant_and_final() {  # "<variant> <final iteration> <shipped: yes|no>" from run folder $1's
-  # config.json; shipped: $CKPTS/<variant>/config.json holds the same config
-  "$BIN/python" - "$1/config.json" "$CKPTS" <<'PY'
+final_and_shipped() {  # "<final iteration> <folder it is shipped to, or nothing>" from run
+  # folder $1's config.json: $CKPTS/<variant>/ or $RUNS/<run>/final/ holding its model.pt and
+  # the same config
+  "$BIN/python" - "$1" "$CKPTS" "$RUNS" <<'PY'
 import json, sys
 from pathlib import Path
-config = json.loads(Path(sys.argv[1]).read_text())
-shipped = Path(sys.argv[2]) / config["variant"] / "config.json"
-same = shipped.is_file() and json.loads(shipped.read_text()) == config
-print(config["variant"], config["iterations"], "yes" if same else "no")
+run, ckpts, runs = (Path(a) for a in sys.argv[1:])
+config = json.loads((run / "config.json").read_text())
+shipped = [
+    folder
+    for folder in (ckpts / config["variant"], runs / run.name / "final")
+    if (folder / "model.pt").is_file()
+    and (folder / "config.json").is_file()
+    and json.loads((folder / "config.json").read_text()) == config
+]
+print(config["iterations"], *shipped[:1])
 PY
 }
 
@@ -49,9 +58,9 @@ case "${1:-}" in
     for run in "${runs[@]}"; do
       run=${run%/}; name=$(basename "$run"); ckpt=$(newest "$run")
       [ -n "$ckpt" ] && [ -f "$run/config.json" ] || continue
-      out="$STATE/$name"; read -r variant final shipped < <(variant_and_final "$run")
-      if [ "$(iteration "$ckpt")" -ge "$final" ] && [ "$shipped" = yes ] && [ -f "$CKPTS/$variant/model.pt" ]; then
-        echo "$name: finished and shipped to $CKPTS/$variant, not saved"
+      out="$STATE/$name"; read -r final shipped < <(final_and_shipped "$run")
+      if [ "$(iteration "$ckpt")" -ge "$final" ] && [ -n "$shipped" ]; then
+        echo "$name: finished and shipped to $shipped, not saved"
         [ ! -d "$out" ] || { rm -rf "$out"; echo "$name: removed $out"; }
         continue
       fi

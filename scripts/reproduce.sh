@@ -21,65 +21,18 @@ OUT=${OUT:-docs/results/comparison}
 ROBOTS=${ROBOTS:-64}            # per sweep condition (paper: 4096)
 SURVIVAL_ROBOTS=${SURVIVAL_ROBOTS:-1024}   # per survival case (the paper's count)
 EVAL_SECONDS=${EVAL_SECONDS:-30}           # sweep and survival rollouts (the paper's 30 s)
-# the recipe's final iteration and friction cone: the four are evaluated on the physics they trained on
-read -r ITERATIONS CONE < <("$BIN/python" -c "import sys; from forceloco.train.config import preset_config
-c = preset_config(sys.argv[1]); print(c.iterations, c.env.friction_cone)" "$PRESET")
-
-at_final() {  # is folder $1's checkpoint (a shipped model.pt, or a run's newest) at the final iteration?
-  "$BIN/python" - "$1" "$ITERATIONS" <<'PY'
-import sys
-from pathlib import Path
-from forceloco.train import checkpoint
-try:
-    final = checkpoint.load(Path(sys.argv[1]))["iteration"] == int(sys.argv[2])  # a folder: its latest
-except checkpoint.CheckpointError:  # none yet, or cut short: train --resume deals with it
-    final = False
-sys.exit(0 if final else 1)
-PY
-}
-
-drift() {  # the flags in which folder $1's config.json (a run's or a shipped one's) differs
-  # from its preset as the code has it now, comma-separated; exits 1 when there are any
-  "$BIN/python" - "$1" <<'PY'
-import json, sys
-from pathlib import Path
-from forceloco.train.config import config_from_dict, preset_drift
-flags = preset_drift(config_from_dict(json.loads((Path(sys.argv[1]) / "config.json").read_text())))
-print(", ".join(flags))
-sys.exit(1 if flags else 0)
-PY
-}
+source scripts/recipe_runs.sh   # ITERATIONS, CONE, shipped, train_run, ship_run
 
 main() {  # the whole run in one function: bash parses it before it starts, so a checkout
   # that changes this file while a campaign runs (sessions apart) cannot derail it
   trained=()  # shipped only once all four are trained: $CKPTS never mixes two recipes
   for variant in ours dr ia oracle; do
-    name="${variant}_${PRESET}_s$SEED"
-    run="$LOGS/$name"
-    if at_final "$CKPTS/$variant"; then
-      if flags=$(drift "$CKPTS/$variant"); then
-        echo "$variant: $CKPTS/$variant is the final checkpoint ($ITERATIONS iterations), skipped"
-        continue
-      fi  # shipped from an earlier recipe: the campaign trains it again
-      echo "$variant: $CKPTS/$variant was trained with an earlier recipe ($flags): training it again"
-    fi
-    if compgen -G "$run/model_*.pt" > /dev/null; then
-      if ! flags=$(drift "$run"); then
-        echo "$run was trained with another recipe (not as its preset has them now: $flags);" \
-          "move it aside or set LOGS to another folder" >&2
-        exit 1
-      fi
-      at_final "$run" || "$BIN/forceloco" train --resume "$run" --no-progress
-    else
-      "$BIN/forceloco" train --variant "$variant" --preset "$PRESET" --seed "$SEED" --run-name "$name" \
-        --log-root "$LOGS" --no-progress
-    fi
+    shipped "$variant" "$CKPTS/$variant" && continue
+    train_run "$variant" "$SEED"
     trained+=("$variant")
   done
   for variant in "${trained[@]}"; do
-    name="${variant}_${PRESET}_s$SEED"
-    command="forceloco train --variant $variant --preset $PRESET --seed $SEED --run-name $name"
-    "$BIN/python" scripts/ship_checkpoint.py "$LOGS/$name" "$CKPTS/$variant" --command "$command"
+    ship_run "$variant" "$SEED" "$CKPTS/$variant"
   done
 
   "$BIN/forceloco" evaluate \

@@ -12,6 +12,7 @@ CONFIG = '{"variant": "dr", "iterations": 200}'
 
 def campaign_state(action: str, logs: Path, state: Path, ckpts: Path | None = None, *runs: str) -> str:
     env = {**os.environ, "LOGS": str(logs), "STATE": str(state), "CKPTS": str(ckpts or logs / "none")}
+    env["RUNS"] = str(logs.parent / "runs")  # where seeds.sh ships a seed: <run>/final/
     done = subprocess.run(
         ["bash", str(ROOT / "scripts" / "campaign_state.sh"), action, *runs],
         env=env,
@@ -77,6 +78,24 @@ def test_a_finished_run_shipped_is_not_saved_and_its_old_state_goes_a_pilot_is_k
     assert f"finished and shipped to {ckpts / 'dr'}, not saved" in out
     assert f"removed {state / 'dr_cpu_s7'}" in out
     assert not (state / "dr_cpu_s7").exists()
+
+    # another seed, finished and shipped by seeds.sh to runs/<run>/final: not saved either
+    seed = logs / "dr_cpu_s8"
+    seed.mkdir()
+    config = '{"variant": "dr", "iterations": 200, "seed": 8}'
+    (seed / "config.json").write_text(config)
+    (seed / "metrics.csv").write_text("iteration\n1\n")
+    (seed / "model_200.pt").write_bytes(b"final")
+    assert "dr_cpu_s8: saved iteration 200" in campaign_state("save", logs, state, ckpts)
+    final = tmp_path / "runs" / "dr_cpu_s8" / "final"
+    final.mkdir(parents=True)
+    (final / "config.json").write_text(config)
+    no_model_yet = campaign_state("save", logs, state, ckpts)
+    assert "dr_cpu_s8: " in no_model_yet and "already holds iteration 200" in no_model_yet
+    (final / "model.pt").write_bytes(b"slim")
+    out = campaign_state("save", logs, state, ckpts)
+    assert f"dr_cpu_s8: finished and shipped to {final}, not saved" in out
+    assert not (state / "dr_cpu_s8").exists()
 
 
 def test_without_an_action_it_says_how_to_call_it():

@@ -1,5 +1,6 @@
 """scripts/reproduce.sh end to end on the smoke preset: four variants trained, shipped and
-evaluated together, then rerun after the interruptions it must survive."""
+evaluated together, then rerun after the interruptions it must survive; and scripts/seeds.sh,
+another seed of one of them, beside the four."""
 
 from __future__ import annotations
 
@@ -18,19 +19,22 @@ ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = ("ours", "dr", "ia", "oracle")
 
 
-def reproduce(tmp: Path, while_running=None) -> subprocess.CompletedProcess:
-    """Run a fresh copy of the script in `tmp`; `while_running(script)` is called as it runs."""
-    script = tmp / "scripts" / "reproduce.sh"
-    script.parent.mkdir(exist_ok=True)
+def reproduce(tmp: Path, while_running=None, script: str = "reproduce.sh", **settings: str):
+    """Run a fresh copy of a campaign script in `tmp` on the smoke preset, with `settings` added
+    to its environment; `while_running(script)` is called as it runs."""
+    path = tmp / "scripts" / script
+    path.parent.mkdir(exist_ok=True)
     scripts = (
+        "recipe_runs.sh",
         "ship_checkpoint.py",
         "acceptance.sh",
         "acceptance_table.py",
         "checkpoint_spread.py",
         "deployment_results.sh",
         "leash_report.py",
+        "seed_table.py",
     )
-    for name in ("reproduce.sh", *scripts):
+    for name in (script, *scripts):
         shutil.copy(ROOT / "scripts" / name, tmp / "scripts" / name)
     env = {
         **os.environ,
@@ -52,10 +56,11 @@ def reproduce(tmp: Path, while_running=None) -> subprocess.CompletedProcess:
         "RESULTS": str(tmp / "results"),
         "TRIAL_SECONDS": "2.5",
         "OMP_NUM_THREADS": "1",
+        **settings,
     }
-    with subprocess.Popen(["bash", str(script)], env=env, stdout=PIPE, stderr=PIPE, text=True) as proc:
+    with subprocess.Popen(["bash", str(path)], env=env, stdout=PIPE, stderr=PIPE, text=True) as proc:
         if while_running is not None:
-            while_running(script)
+            while_running(path)
         out, err = proc.communicate()
     return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
@@ -82,6 +87,39 @@ def replace_while_training(tmp: Path, seen: dict):
         seen["oracle trained before ours shipped"] = oracle.is_file()
 
     return edit
+
+
+def another_seed(tmp_path: Path) -> None:
+    """scripts/seeds.sh beside the campaign's four: DR again with seed 8, shipped, evaluated
+    with the others' parts kept, tabulated with the seeds; a rerun does nothing again."""
+    seeds = {"script": "seeds.sh", "SEED": "8", "VARIANTS": "dr", "RUNS": str(tmp_path / "runs")}
+    seeds["SEEDS_OUT"] = str(tmp_path / "seeds")
+    made = reproduce(tmp_path, **seeds)
+    assert made.returncode == 0, made.stderr[-3000:]
+    final = tmp_path / "runs" / "dr_smoke_s8" / "final"
+    shipped = checkpoint.load(final / "model.pt")
+    assert (shipped["variant"], shipped["iteration"], shipped["config"]["seed"]) == ("dr", 3, 8)
+    assert "--variant dr --preset smoke --seed 8" in (final / "TRAINING.md").read_text()
+    # the other three's parts were copied from the comparison, not measured again
+    comparison = tmp_path / "comparison"
+    for part in comparison.glob("*/ours.json"):
+        assert (final / "comparison" / part.parent.name / "ours.json").read_bytes() == part.read_bytes()
+    assert f"wrote {final}/comparison/tracking/dr.json" in made.stderr
+    assert f"{final}/comparison/tracking/ours.json: kept" in made.stderr
+    part = json.loads((final / "comparison" / "tracking" / "dr.json").read_text())
+    assert part["source"]["sha256"] == checkpoint.source(final)["sha256"]
+    assert len(json.loads((final / "comparison" / "summary.json").read_text())["claims"]) == 20
+    table = json.loads((tmp_path / "seeds" / "seeds.json").read_text())
+    assert table["variants"]["dr"]["seeds"] == [7, 8] and table["variants"]["ours"]["seeds"] == [7]
+    assert [(p["ours_seed"], p["seed"]) for p in table["claims"]["vs_dr"]] == [(7, 7), (7, 8)]
+    # rerun: the shipped seed is neither trained nor measured again
+    at = stamps(final)
+    again = reproduce(tmp_path, **seeds)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert f"dr: {final} is the final checkpoint (3 iterations), skipped" in again.stdout
+    assert {p for p, t in stamps(final).items() if at.get(p) != t} <= {
+        str(final / "comparison" / name) for name in ("summary.json", "metrics.json")
+    }
 
 
 def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
@@ -138,6 +176,8 @@ def test_reproduce_trains_ships_evaluates_and_resumes(tmp_path):
         card = (tmp_path / "checkpoints" / variant / "TRAINING.md").read_text()
         assert f"--variant {variant} --preset smoke --seed 7" in card
         assert "trained in these sessions" in card and "  - from iteration 0 (" in card
+
+    another_seed(tmp_path)
 
     # Interrupted after training dr but before shipping it: ship it again without training.
     # And the leash report before its last trial (Menagerie, no trial folder): only that one runs.
