@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from forceloco.eval import claims, metrics, paper
+from forceloco.eval import claims, metrics
 from forceloco.results import read_json, write_json
 
 PROTOCOLS = ("tracking", "survival")
@@ -198,14 +198,6 @@ def _verdicts(pairings: list[dict], key: str) -> str:
     return ", ".join(f"{v} {n}" for v, n in counts.items()) + f" of {len(pairings)}"
 
 
-def _paper(key: str, other: str) -> str:
-    """The paper's figure for one claim: Fig. 8's reduction or Table IV's survival gap."""
-    if key.startswith("E_"):
-        return f"{100 * paper.TRACKING_REDUCTIONS[(key.removeprefix('E_'), other)]:.1f} % lower"
-    case = key.removeprefix("survival_")
-    return f"{100 * (claims.paper_rate('ours', case) - claims.paper_rate(other, case)):+.1f} pp"
-
-
 def _range(figure: dict, scale: float = 1.0, digits: int = 4) -> str:
     mean, low, high = (scale * figure[k] for k in ("mean", "min", "max"))
     return f"{mean:.{digits}f}" if low == high else f"{mean:.{digits}f} ({low:.{digits}f}–{high:.{digits}f})"
@@ -281,7 +273,7 @@ def markdown(result: dict) -> str:
                 figures.append(f"{seeds}: {figure}, p = {entry['p']:.2g}")
             claim, reference = (
                 f"{key.replace('survival_', 'survival ')} vs {other}",
-                _paper(key, other.lower()),
+                claims.paper_figure(key.removeprefix("E_").removeprefix("survival_"), other.lower()),
             )
             lines.append(f"| {claim} | {reference} | {'; '.join(figures)} | {_verdicts(pairings, key)} |")
     return "\n".join(lines) + "\n"

@@ -107,7 +107,7 @@ def _tracking(result: dict) -> list[dict]:
             out.append(
                 _claim(
                     f"Ours has a lower pooled {score} score E_{metric} than {base.upper()} (Fig. 8)",
-                    f"{100 * paper.TRACKING_REDUCTIONS[(metric, base)]:.1f} % lower",
+                    paper_figure(metric, base),
                     f"{100 * abs(reduction):.1f} % {'lower' if reduction >= 0 else 'higher'} "
                     f"({ours:.4f} vs {other:.4f}); lower in {wins} of "
                     f"{conditions} force conditions (p = {p:.2g})",
@@ -121,6 +121,14 @@ def paper_rate(method: str, case: str) -> float:
     """Table IV's survival of `method` in case x, y, z or their mean."""
     rates = paper.SURVIVAL[method]
     return float(np.mean(list(rates.values()))) if case == "mean" else rates[case]
+
+
+def paper_figure(measure: str, other: str) -> str:
+    """The paper's figure for Ours against `other`: Fig. 8's reduction of E_vel or E_ori
+    (`measure` "vel" or "ori"), or Table IV's survival gap in case x, y, z or their mean."""
+    if measure in ("vel", "ori"):
+        return f"{100 * paper.TRACKING_REDUCTIONS[(measure, other)]:.1f} % lower"
+    return f"{100 * (paper_rate('ours', measure) - paper_rate(other, measure)):+.1f} pp"
 
 
 def _survival(summary: dict, robots: int) -> list[dict]:
@@ -139,11 +147,10 @@ def _survival(summary: dict, robots: int) -> list[dict]:
                 claim = f"Ours' survival is close to Oracle's, {where} (Table IV)"
             else:
                 claim = f"Ours survives more often than {other.upper()}, {where} (Table IV)"
-            ref = paper_rate("ours", case) - paper_rate(other, case)
             only = f"{wins} vs {losses} survive with one only"
             gap = 100 * (k_ours - k_other) / n
             this_run = f"{gap:+.1f} pp ({k_ours} vs {k_other} of {n}; {only}; p = {p:.2g})"
-            out.append(_claim(claim, f"{100 * ref:+.1f} pp", this_run, verdict))
+            out.append(_claim(claim, paper_figure(case, other), this_run, verdict))
     return out
 
 
