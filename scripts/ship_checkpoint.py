@@ -19,7 +19,7 @@ from forceloco.eval.figures import training_curves
 from forceloco.results import write_json
 from forceloco.train import checkpoint
 from forceloco.train.logger import csv_up_to, read_csv, time_spent
-from forceloco.train.run_folder import SESSIONS_FILE, precision_of, read_sessions
+from forceloco.train.run_folder import SESSIONS_FILE, machine_of, machines, precision_of, read_sessions
 
 
 def lineage(ckpt: dict, run: Path) -> list[tuple[dict, int, str]]:
@@ -52,7 +52,7 @@ def session_lines(sessions: list[dict[str, str]]) -> list[str]:
     for r in sessions:
         lines.append(
             f"  - from iteration {r['iteration']} ({r['started_utc']}): `{r['code_version']}`, "
-            f"{r['cpu_model'] or 'CPU model unknown'}, {precision_of(r)}, {r['torch_threads']} torch threads"
+            f"{machine_of(r)}, {precision_of(r)}"
         )
     return lines
 
@@ -95,7 +95,9 @@ def main() -> None:
     parser.add_argument("run", type=Path)
     parser.add_argument("dest", type=Path)
     parser.add_argument("--command", required=True, help="the exact command that trained the run")
-    parser.add_argument("--machine", default="2-core x86_64 CPU, no GPU")
+    parser.add_argument(
+        "--machine", help="where a run without sessions.csv trained (otherwise read from that file)"
+    )
     parser.add_argument("--iteration", type=int, help="ship model_<N>.pt instead of the latest")
     args = parser.parse_args()
 
@@ -122,6 +124,8 @@ def main() -> None:
     seconds = np.asarray(stats["perf/collect_s"]) + np.asarray(stats["perf/update_s"])
     cfg = ckpt["config"]
     samples = checkpoint.samples(ckpt)
+    sessions = read_sessions(args.run)
+    where = machines(sessions) if sessions else args.machine or "machine not recorded"
     envs = " then ".join(f"{c['num_envs']} envs to {last}" for c, last, _ in chain)
     notes = [
         f"# {label} checkpoint",
@@ -129,8 +133,8 @@ def main() -> None:
         f"- command: `{args.command}`",
         f"- code: `{ckpt['code_version']}` (forceloco version + git commit it was trained on)",
         f"- iterations: {ckpt['iteration']} ({envs}) × {cfg['steps_per_env']} steps = {samples:,} samples",
-        f"- training time on {args.machine}: {time_spent(seconds)}",
-        *session_lines(read_sessions(args.run)),
+        f"- training time ({where}): {time_spent(seconds)}",
+        *session_lines(sessions),
         *average_lines(ckpt),
         f"- final logged episode return {stats['episode/return'][-1]:.2f}, "
         f"curriculum scale {stats['curriculum/scale'][-1]:.2f}",

@@ -14,7 +14,14 @@ from forceloco.results import code_version
 from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
 from forceloco.train.logger import csv_up_to, read_csv, time_spent
-from forceloco.train.run_folder import RunFolderError, RunLock, numerics, read_sessions, run_folder
+from forceloco.train.run_folder import (
+    RunFolderError,
+    RunLock,
+    machines,
+    numerics,
+    read_sessions,
+    run_folder,
+)
 from forceloco.train.runner import resume, saved_line, train
 from tests.test_progress import Terminal
 
@@ -212,3 +219,18 @@ def test_numerics_names_each_span_of_one_precision():
     unknown = "precision not recorded before iteration 475, bf16 autocast from iteration 475"
     assert numerics(rows((475, True))) == unknown
     assert numerics([]) == "precision not recorded"
+
+
+def test_machines_names_each_span_of_one_machine():
+    def rows(*spans: tuple[int, str, int]) -> list[dict[str, str]]:
+        return [{"iteration": str(i), "cpu_model": m, "torch_threads": str(t)} for i, m, t in spans]
+
+    avx2, avx512 = "AMD EPYC (AVX2)", "AMD EPYC (AVX-512)"
+    one = "AMD EPYC (AVX-512), 2 torch threads throughout"
+    assert machines(rows((0, avx512, 2), (1737, avx512, 2))) == one
+    assert machines(rows((0, avx512, 2), (2201, avx2, 2), (3000, avx2, 4))) == (
+        "AMD EPYC (AVX-512), 2 torch threads from iteration 0, AMD EPYC (AVX2), 2 torch threads from "
+        "iteration 2201, AMD EPYC (AVX2), 4 torch threads from iteration 3000"
+    )
+    assert machines(rows((0, "", 2))) == "CPU model unknown, 2 torch threads throughout"
+    assert machines([]) == "machine not recorded"

@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from forceloco.eval.controller import Controller
-from forceloco.train import checkpoint
+from forceloco.train import checkpoint, run_folder
 from forceloco.train.config import PRESETS, preset_config
 from forceloco.train.run_folder import RunFolderError
 from forceloco.train.runner import resume, train
@@ -215,7 +215,11 @@ def test_ship_checkpoint_joins_a_warm_started_chain(tmp_path):
     shipped = checkpoint.load(dest)
     assert shipped["slim"] and shipped["iteration"] == 4
     assert checkpoint.samples(shipped) == 16 * 8 * 2 + 24 * 8 * 2
-    assert "4 (16 envs to 2 then 24 envs to 4) × 8 steps = 640 samples" in (dest / "TRAINING.md").read_text()
+    card = (dest / "TRAINING.md").read_text()
+    assert "4 (16 envs to 2 then 24 envs to 4) × 8 steps = 640 samples" in card
+    where = run_folder.machine_of(run_folder.read_sessions(tmp_path / "warm")[0])
+    # read from the run's sessions.csv, which starts where the warm start did
+    assert f"- training time (machine not recorded before iteration 2, {where} from iteration 2): " in card
 
     # results made from the shipped model stay while the same model is shipped again, and go
     # when another one replaces it

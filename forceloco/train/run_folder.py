@@ -9,6 +9,7 @@ import fcntl
 import os
 import signal
 import time
+from collections.abc import Callable
 from pathlib import Path
 from types import FrameType
 
@@ -132,18 +133,36 @@ def precision_of(session: dict[str, str]) -> str:
     return "bf16 autocast" if session["bf16_autocast"] == "True" else "fp32"
 
 
-def numerics(sessions: list[dict[str, str]]) -> str:
-    """The precision the networks trained in, span by span of iterations (a run resumed on
-    another CPU may switch between bf16 autocast and fp32), from the run's sessions.csv rows:
-    "fp32 throughout", "bf16 autocast from iteration 0, fp32 from iteration 2400", …"""
-    spans: list[tuple[str, str]] = []  # (first iteration, precision), one per change
+def spans(sessions: list[dict[str, str]], describe: Callable[[dict[str, str]], str], what: str) -> str:
+    """`describe` of the sessions.csv rows, span by span of iterations where it stays the same:
+    "X throughout", "X from iteration 0, Y from iteration 2400", …; `what` names the thing
+    for rows that do not start at iteration 0 ("precision not recorded before iteration 475")."""
+    changes: list[tuple[str, str]] = []  # (first iteration, description), one per change
     for row in sessions:
-        kind = precision_of(row)
-        if not spans or spans[-1][1] != kind:
-            spans.append((row["iteration"], kind))
-    if not spans:
-        return "precision not recorded"
-    if spans == [("0", spans[0][1])]:
-        return f"{spans[0][1]} throughout"
-    unknown = [] if spans[0][0] == "0" else [f"precision not recorded before iteration {spans[0][0]}"]
-    return ", ".join(unknown + [f"{kind} from iteration {first}" for first, kind in spans])
+        kind = describe(row)
+        if not changes or changes[-1][1] != kind:
+            changes.append((row["iteration"], kind))
+    if not changes:
+        return f"{what} not recorded"
+    if changes == [("0", changes[0][1])]:
+        return f"{changes[0][1]} throughout"
+    unknown = [] if changes[0][0] == "0" else [f"{what} not recorded before iteration {changes[0][0]}"]
+    return ", ".join(unknown + [f"{kind} from iteration {first}" for first, kind in changes])
+
+
+def numerics(sessions: list[dict[str, str]]) -> str:
+    """The precision the networks trained in, span by span (a run resumed on another CPU may
+    switch between bf16 autocast and fp32): "fp32 throughout", "bf16 autocast from iteration 0,
+    fp32 from iteration 2400", …"""
+    return spans(sessions, precision_of, "precision")
+
+
+def machine_of(session: dict[str, str]) -> str:
+    """Where one sessions.csv row trained: "AMD EPYC (AVX-512), 2 torch threads" (the CPU
+    model and vector extension, or the CUDA device's name)."""
+    return f"{session['cpu_model'] or 'CPU model unknown'}, {session['torch_threads']} torch threads"
+
+
+def machines(sessions: list[dict[str, str]]) -> str:
+    """The machines a run trained on, span by span, as `numerics` states its precision."""
+    return spans(sessions, machine_of, "machine")
