@@ -1,3 +1,8 @@
+import importlib.util
+import sys
+from pathlib import Path
+from types import ModuleType
+
 import numpy as np
 import pytest
 
@@ -27,3 +32,12 @@ def settle(env, steps: int, average_last: int = 25):
             feet += env.foot_contact_forces().sum(axis=1)
             total += env.total_contact_force()
     return feet / average_last, total / average_last
+
+
+def script_module(name: str) -> ModuleType:
+    """scripts/<name>.py imported as a module (registered in sys.modules, as its dataclasses need)."""
+    spec = importlib.util.spec_from_file_location(name, Path(__file__).parents[1] / "scripts" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module

@@ -2,7 +2,6 @@
 average of saved checkpoints and its reverse (the live weights), and the config's check that
 averaging starts after the freeze."""
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -16,6 +15,7 @@ from forceloco.train import checkpoint
 from forceloco.train.average import WeightAverage, policy_weights
 from forceloco.train.config import config_from_dict, preset_config
 from forceloco.train.runner import train
+from tests.conftest import script_module
 
 SCRIPT = Path(__file__).parents[1] / "scripts" / "average_checkpoints.py"
 
@@ -85,9 +85,7 @@ def test_the_post_hoc_average_of_a_plain_run_is_the_averaging_run(averaging_run,
     """Averaging does not change training: the same run without it has the same live weights,
     and the mean of its saved checkpoints is the averaging run's average, config and all."""
     train(smoke_config(average_from=0), tmp_path / "plain", progress=False)
-    spec = importlib.util.spec_from_file_location("average_checkpoints", SCRIPT)
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
+    script = script_module("average_checkpoints")
     written = script.average_run(tmp_path / "plain", tmp_path / "out", first=2, last=2)
     assert [p.name for p in written] == ["model_3.pt", "model_4.pt"]
     copied, original = checkpoint.load(written[-1]), checkpoint.load(averaging_run)

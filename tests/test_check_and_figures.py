@@ -13,6 +13,7 @@ from forceloco.eval.settings import CheckSettings
 from forceloco.train import checkpoint
 from forceloco.train.config import preset_config
 from forceloco.train.runner import train
+from tests.conftest import script_module
 
 
 @pytest.fixture(scope="module")
@@ -43,13 +44,8 @@ def test_check_reports_walking_and_force_figures(smoke_run, tmp_path, capsys):
 def test_check_table_reads_every_figure_from_the_check_and_survival_files(tmp_path):
     """scripts/check_table.py on hand-written files: one column per iteration in order, the
     worst of the six RMSEs, survival only where a summary sits beside the check."""
-    import importlib.util
-    from pathlib import Path
 
-    script = Path(__file__).parents[1] / "scripts" / "check_table.py"
-    spec = importlib.util.spec_from_file_location("check_table", script)
-    check_table = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(check_table)
+    check_table = script_module("check_table")
 
     def written(e_vel, falls, worst, robots=4):
         rmse = dict.fromkeys(["+x", "-x", "+y", "-y", "+z"], 1.0) | {"-z": worst}
@@ -205,13 +201,8 @@ def test_true_estimates_replace_only_the_named_estimates_in_the_actor_input(smok
 
 
 def test_push_scripts_read_true_estimates_as_none_both_or_the_named(tmp_path):
-    import importlib.util
-    from pathlib import Path
 
-    script = Path(__file__).parents[1] / "scripts" / "push_by_yaw.py"
-    spec = importlib.util.spec_from_file_location("push_by_yaw", script)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = script_module("push_by_yaw")
     parser = module.push_parser("push", force=[80.0, 0.0, 0.0], robots=2, seconds=1.0)
     read = {
         (): (),
@@ -403,18 +394,13 @@ def test_checkpoint_spread_tables_a_run_without_a_force_estimate(tmp_path):
 def test_push_by_yaw_bins_falls_by_heading_off_the_world_axes(smoke_run, tmp_path):
     """scripts/push_by_yaw.py: headings fold onto 0–45° off the nearest world axis, and a short
     run writes a bin per 9° whose robot counts add up."""
-    import importlib.util
     import subprocess
     import sys
-    from pathlib import Path
 
     from forceloco.env.spatial import yaw_quat
     from forceloco.robot import go1
 
-    script = Path(__file__).parents[1] / "scripts" / "push_by_yaw.py"
-    spec = importlib.util.spec_from_file_location("push_by_yaw", script)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = script_module("push_by_yaw")
     yaws = np.radians([0.0, 30.0, 60.0, 100.0, -45.0, 180.0])
     np.testing.assert_allclose(
         module.off_axis_deg(yaw_quat(yaws)), [0.0, 30.0, 30.0, 10.0, 45.0, 0.0], atol=1e-9
@@ -433,7 +419,9 @@ def test_push_by_yaw_bins_falls_by_heading_off_the_world_axes(smoke_run, tmp_pat
     out = tmp_path / "yaw.json"
     args = [str(smoke_run), "--robots", "6", "--seconds", "0.6", "--onset-s", "0.2", "--json", str(out)]
     subprocess.run(
-        [sys.executable, str(script), *args, "--friction-cone", "elliptic"], check=True, capture_output=True
+        [sys.executable, module.__file__, *args, "--friction-cone", "elliptic"],
+        check=True,
+        capture_output=True,
     )
     data = json.loads(out.read_text())
     assert data["friction_cone"] == "elliptic" and data["onset_s"] == 0.2
@@ -447,15 +435,10 @@ def test_push_by_yaw_bins_falls_by_heading_off_the_world_axes(smoke_run, tmp_pat
 def test_falls_by_command_times_falls_from_the_last_command_change(smoke_run, tmp_path):
     """scripts/falls_by_command.py: the last change of a command series is found by hand, and a
     short walking run under a push writes its summary."""
-    import importlib.util
     import subprocess
     import sys
-    from pathlib import Path
 
-    script = Path(__file__).parents[1] / "scripts" / "falls_by_command.py"
-    spec = importlib.util.spec_from_file_location("falls_by_command", script)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = script_module("falls_by_command")
     commands = np.zeros((6, 3))
     commands[2:, 0] = 1.0  # changes at step 2 …
     commands[4:, 2] = -0.5  # … and at step 4
@@ -480,7 +463,7 @@ def test_falls_by_command_times_falls_from_the_last_command_change(smoke_run, tm
     out = tmp_path / "falls.json"
     args = [str(smoke_run), "--robots", "4", "--seconds", "2.1", "--force", "0", "0", "60"]
     args += ["--json", str(out)]  # 2.1 s: the estimate is averaged from 2 s
-    subprocess.run([sys.executable, str(script), *args], check=True, capture_output=True)
+    subprocess.run([sys.executable, module.__file__, *args], check=True, capture_output=True)
     data = json.loads(out.read_text())
     assert data["robots"] == 4 and data["force_base_n"] == [0.0, 0.0, 60.0]
     assert 0.0 <= data["fell"] <= 1.0 and len(data["mean_estimate_n"]) == 3
@@ -496,7 +479,6 @@ def test_standing_lift_reads_a_known_lift_three_ways(tmp_path):
     changes come out as computed by hand, the attribution's segments add up to the estimate's
     change, and the JSON holds every reading for every lift (a larger lift: the knee sags less
     while its target bends more)."""
-    import importlib.util
     import subprocess
     import sys
     from pathlib import Path
@@ -507,10 +489,7 @@ def test_standing_lift_reads_a_known_lift_three_ways(tmp_path):
     from forceloco.eval.controller import Controller
 
     root = Path(__file__).parents[1]
-    script = root / "scripts" / "standing_lift.py"
-    spec = importlib.util.spec_from_file_location("standing_lift", script)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = script_module("standing_lift")
     controller = Controller.load(root / "checkpoints" / "ours")
     noisy = module.NoisyActions(controller, seed=0)
     env = forceloco.make_env(512, seed=0, mode="eval")
@@ -536,7 +515,7 @@ def test_standing_lift_reads_a_known_lift_three_ways(tmp_path):
 
     out = tmp_path / "lift.json"
     args = ["checkpoints/ours", "--lifts", "30", "50", "--robots", "2", "--seconds", "3", "--json", str(out)]
-    subprocess.run([sys.executable, str(script), *args], check=True, cwd=root, capture_output=True)
+    subprocess.run([sys.executable, module.__file__, *args], check=True, cwd=root, capture_output=True)
     data = json.loads(out.read_text())
     assert data["source"]["checkpoint"].startswith("checkpoints/ours")
     assert set(data["readings"]) == set(module.READINGS)
@@ -551,7 +530,6 @@ def test_standing_lift_reads_a_known_lift_three_ways(tmp_path):
 def test_estimator_finetune_fits_its_own_rollouts(tmp_path):
     """scripts/estimator_finetune.py on the shipped Ours, tiny: the fine-tuned copy lowers
     L_adapt on the samples it trained on and leaves the policy's own estimator untouched."""
-    import importlib.util
     from pathlib import Path
 
     import torch
@@ -559,11 +537,7 @@ def test_estimator_finetune_fits_its_own_rollouts(tmp_path):
     from forceloco.eval.controller import Controller
 
     root = Path(__file__).parents[1]
-    spec = importlib.util.spec_from_file_location(
-        "estimator_finetune", root / "scripts" / "estimator_finetune.py"
-    )
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = script_module("estimator_finetune")
     controller = Controller.load(root / "checkpoints" / "ours")
     before = {k: v.clone() for k, v in controller.policy.context.estimator.state_dict().items()}
     torch.manual_seed(0)
@@ -592,15 +566,9 @@ def test_acceptance_table_marks_each_target_met_or_missed(tmp_path, monkeypatch)
     the figures say, an absent spread is "not measured", figures measured short of their
     protocol (fewer robots or seconds, or the true estimates) are not judged, a missing file
     is named."""
-    import importlib.util
     import sys
-    from pathlib import Path
 
-    script = Path(__file__).parents[1] / "scripts" / "acceptance_table.py"
-    spec = importlib.util.spec_from_file_location("acceptance_table", script)
-    module = importlib.util.module_from_spec(spec)
-    monkeypatch.setitem(sys.modules, "acceptance_table", module)  # for its dataclass
-    spec.loader.exec_module(module)
+    module = script_module("acceptance_table")
 
     def shipped(name, e_vel, falls, rmse, survival, worst, bias, sweep_pass, spread, settings=None):
         """A folder's acceptance files; `settings`: (check's settings, survival robots, sweep s),
@@ -684,3 +652,14 @@ def test_acceptance_table_marks_each_target_met_or_missed(tmp_path, monkeypatch)
     monkeypatch.setattr(sys, "argv", ["acceptance_table.py", str(good)])
     with pytest.raises(SystemExit, match=r"sweep\.json is missing: run `bash scripts/acceptance\.sh"):
         module.main()
+
+
+def test_solver_iterations_counts_the_solver_in_the_training_env(smoke_run):
+    """scripts/solver_iterations.py: a walking robot's contacts take the Newton solver at least
+    one iteration per physics step and no more than the model allows, under either cone."""
+    module = script_module("solver_iterations")
+    for cone in ("pyramidal", "elliptic"):
+        row = module.solver_iterations(smoke_run, cone, robots=2, seconds=0.2)
+        assert row["cone"] == cone and row["opt_iterations"] == 100
+        assert 1.0 <= row["mean"] <= row["max"] <= row["opt_iterations"]
+        assert row["median"] <= row["p95"] <= row["max"]

@@ -2,7 +2,6 @@
 survival pooled over the seeds' robots, every Ours–baseline seed pairing tested as the
 single-seed claims are, and the inputs it refuses."""
 
-import importlib.util
 import json
 import sys
 from pathlib import Path
@@ -10,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from forceloco.eval import metrics
+from tests.conftest import script_module
 
 TRACKING = {"seed": 0, "robots": 4, "seconds": 30.0, "friction_cone": "elliptic"}
 SURVIVAL = {"seed": 0, "survival_robots": 8, "seconds": 30.0, "friction_cone": "elliptic"}
@@ -17,13 +17,8 @@ CONDITIONS = [f"x{f}N" for f in (-50, -30, -10, 10, 30, 50)]
 
 
 @pytest.fixture
-def seed_table(monkeypatch):
-    script = Path(__file__).parents[1] / "scripts" / "seed_table.py"
-    spec = importlib.util.spec_from_file_location("seed_table", script)
-    module = importlib.util.module_from_spec(spec)
-    monkeypatch.setitem(sys.modules, "seed_table", module)  # for its dataclass
-    spec.loader.exec_module(module)
-    return module
+def seed_table():
+    return script_module("seed_table")
 
 
 def write_run(root: Path, folder: str, checkpoint: str, variant: str, seed: int, e_vel, d_vel, alive, **kw):
